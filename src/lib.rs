@@ -1,0 +1,21 @@
+//! railimpact: wheel-flat impact forces, rail vibration and noise.
+//!
+//! Follows J. Yang & D.J. Thompson, "Wheelflat impact noise prediction using detailed contact
+//! model". Data flows one way:
+//!
+//! ```text
+//! scenario ──► track (FE model, complex modes, receptance)
+//!          └─► geometry (wheel surface, profiles, trajectory, mattress filter)
+//!                  └─► contact (Hertz, non-Hertz influence-coefficient solvers)
+//!                          └─► interaction (time stepping) ─► signal (spectra) ─► output
+//! ```
+//!
+//! [`scenario`] holds the configuration; the physics modules take plain values and know
+//! nothing about files or the command line; [`app`] runs the commands and [`output`] writes
+//! their results atomically.
+
+pub mod app;
+pub mod output;
+pub mod scenario;
+
+pub use scenario::Scenario;

@@ -1,0 +1,123 @@
+//! Scenario section for the contact models (DESIGN.md section 5).
+
+use super::{ScenarioError, Validation, positive, within};
+use serde::{Deserialize, Serialize};
+
+/// How the Hertz model's roughness input is prepared from the wheel surface.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct HertzInputConfig {
+    /// Use the curvature-processed wheel-centre trajectory instead of the raw running line.
+    pub curvature_processing: bool,
+    /// Apply the 2D mattress (distributed point reacting spring) contact filter.
+    pub mattress_filter: bool,
+}
+
+impl Default for HertzInputConfig {
+    fn default() -> Self {
+        Self {
+            curvature_processing: true,
+            mattress_filter: true,
+        }
+    }
+}
+
+/// Solver for the non-Hertzian (influence-coefficient) contact problem.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum NonHertzSolverKind {
+    /// Constrained conjugate gradients with FFT influence products (production solver).
+    Cg,
+    /// The paper's active-set matrix inversion with tension removal (small grids).
+    ActiveSet,
+}
+
+/// Grid and solver of the non-Hertzian contact model.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct NonHertzConfig {
+    /// Element size along the rail (rolling direction x) in m.
+    pub element_length_m: f64,
+    /// Element size across the rail (transverse direction y) in m.
+    pub element_width_m: f64,
+    /// Which solver.
+    pub solver: NonHertzSolverKind,
+    /// Relative convergence tolerance of the solver (dimensionless).
+    pub tolerance: f64,
+    /// Iteration limit; reaching it is an error, never a silent result.
+    pub max_iterations: usize,
+}
+
+impl Default for NonHertzConfig {
+    fn default() -> Self {
+        Self {
+            element_length_m: 0.5e-3,
+            element_width_m: 0.5e-3,
+            solver: NonHertzSolverKind::Cg,
+            tolerance: 1e-9,
+            max_iterations: 1000,
+        }
+    }
+}
+
+/// Contact between wheel and rail: materials and the two models' settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ContactConfig {
+    /// Wheel Young's modulus in Pa (the rail's is `rail.youngs_modulus_pa`).
+    pub wheel_youngs_modulus_pa: f64,
+    /// Wheel Poisson's ratio (dimensionless).
+    pub wheel_poisson_ratio: f64,
+    /// Hertz model input processing.
+    pub hertz: HertzInputConfig,
+    /// Non-Hertz model grid and solver.
+    pub nonhertz: NonHertzConfig,
+}
+
+impl Default for ContactConfig {
+    fn default() -> Self {
+        Self {
+            wheel_youngs_modulus_pa: 210.0e9,
+            wheel_poisson_ratio: 0.3,
+            hertz: HertzInputConfig::default(),
+            nonhertz: NonHertzConfig::default(),
+        }
+    }
+}
+
+impl ContactConfig {
+    pub(crate) fn validate(&self) -> Validation {
+        positive(
+            "contact.wheel_youngs_modulus_pa",
+            self.wheel_youngs_modulus_pa,
+        )?;
+        within(
+            "contact.wheel_poisson_ratio",
+            self.wheel_poisson_ratio,
+            0.0,
+            0.499,
+        )?;
+        let n = &self.nonhertz;
+        within(
+            "contact.nonhertz.element_length_m",
+            n.element_length_m,
+            1e-6,
+            5e-3,
+        )?;
+        within(
+            "contact.nonhertz.element_width_m",
+            n.element_width_m,
+            1e-6,
+            5e-3,
+        )?;
+        within("contact.nonhertz.tolerance", n.tolerance, 1e-15, 1e-2)?;
+        if n.max_iterations == 0 {
+            return Err(ScenarioError::invalid(
+                "contact.nonhertz.max_iterations",
+                n.max_iterations,
+                "at least 1",
+            ));
+        }
+        Ok(())
+    }
+}

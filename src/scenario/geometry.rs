@@ -1,0 +1,175 @@
+//! Scenario sections for the wheel surface and the transverse profiles (DESIGN.md section 6).
+
+use super::{ScenarioError, Validation, non_negative, positive};
+use serde::{Deserialize, Serialize};
+
+/// Shape of a theoretical wheel flat.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FlatShape {
+    /// A fresh flat: a straight chord of length L, depth R - sqrt(R^2 - L^2/4).
+    Fresh,
+    /// A rounded (worn) flat: r = -(d/2)(1 + cos(2 pi s / L_r)) over |s| <= L_r / 2.
+    Rounded,
+}
+
+/// One theoretical flat on the wheel's circumference.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FlatConfig {
+    /// Fresh or rounded.
+    pub shape: FlatShape,
+    /// Length in m: the chord L of a fresh flat, the arc length L_r of a rounded flat.
+    pub length_m: f64,
+    /// Depth d in m of a rounded flat; 0 takes the common convention d = L_r^2 / (16 R).
+    /// Ignored for a fresh flat, whose depth follows from its chord.
+    #[serde(default)]
+    pub depth_m: f64,
+    /// Arc length s in m on the wheel where the flat's centre (its deepest point) lies.
+    #[serde(default)]
+    pub centre_arc_m: f64,
+}
+
+/// Random roughness added to the wheel surface (off when `rms_m` = 0).
+///
+/// Band-limited Gaussian roughness, uncorrelated between measured lines, with a one-sided
+/// wavenumber spectrum flat in one-third-octave bands between the two wavelengths.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RoughnessConfig {
+    /// Root-mean-square amplitude in m; 0 = no roughness.
+    pub rms_m: f64,
+    /// Shortest wavelength in m.
+    pub min_wavelength_m: f64,
+    /// Longest wavelength in m.
+    pub max_wavelength_m: f64,
+    /// Seed of the random generator (the same seed gives the same surface).
+    pub seed: u64,
+}
+
+impl Default for RoughnessConfig {
+    fn default() -> Self {
+        Self {
+            rms_m: 0.0,
+            min_wavelength_m: 0.005,
+            max_wavelength_m: 0.2,
+            seed: 1,
+        }
+    }
+}
+
+/// The wheel's running surface r(s, y): radial deviation from the nominal circle (positive =
+/// material standing out), the sum of a measured map, theoretical flats and roughness.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct WheelSurfaceConfig {
+    /// Measured surface map (CSV, see README): a path relative to the scenario file,
+    /// `builtin:synthetic-worn-flat` for the shipped synthetic map, or empty for none.
+    pub measured_map: String,
+    /// Theoretical flats added to the surface.
+    pub flats: Vec<FlatConfig>,
+    /// Random roughness added to the surface.
+    pub roughness: RoughnessConfig,
+}
+
+/// The shipped synthetic measured-like flat (see `data/`).
+pub const BUILTIN_MAP: &str = "builtin:synthetic-worn-flat";
+
+impl Default for WheelSurfaceConfig {
+    fn default() -> Self {
+        Self {
+            measured_map: BUILTIN_MAP.to_string(),
+            flats: Vec::new(),
+            roughness: RoughnessConfig::default(),
+        }
+    }
+}
+
+impl WheelSurfaceConfig {
+    pub(crate) fn validate(&self, vehicle: &super::VehicleConfig) -> Validation {
+        let circumference = 2.0 * std::f64::consts::PI * vehicle.wheel_radius_m;
+        for (i, flat) in self.flats.iter().enumerate() {
+            let key = |k: &str| format!("wheel_surface.flats[{i}].{k}");
+            positive(&key("length_m"), flat.length_m)?;
+            if flat.length_m >= circumference / 4.0 {
+                return Err(ScenarioError::invalid(
+                    &key("length_m"),
+                    flat.length_m,
+                    format!("less than a quarter of the circumference, {circumference:.4} m"),
+                ));
+            }
+            non_negative(&key("depth_m"), flat.depth_m)?;
+            if flat.depth_m >= vehicle.wheel_radius_m / 10.0 {
+                return Err(ScenarioError::invalid(
+                    &key("depth_m"),
+                    flat.depth_m,
+                    "a depth much smaller than the wheel radius",
+                ));
+            }
+            if !flat.centre_arc_m.is_finite() {
+                return Err(ScenarioError::invalid(
+                    &key("centre_arc_m"),
+                    flat.centre_arc_m,
+                    "a finite arc length",
+                ));
+            }
+        }
+        let r = &self.roughness;
+        non_negative("wheel_surface.roughness.rms_m", r.rms_m)?;
+        positive(
+            "wheel_surface.roughness.min_wavelength_m",
+            r.min_wavelength_m,
+        )?;
+        if !(r.max_wavelength_m > r.min_wavelength_m && r.max_wavelength_m <= circumference) {
+            return Err(ScenarioError::invalid(
+                "wheel_surface.roughness.max_wavelength_m",
+                r.max_wavelength_m,
+                format!(
+                    "more than min_wavelength_m = {} and at most the circumference {circumference:.4} m",
+                    r.min_wavelength_m
+                ),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Smooth transverse profiles of wheel and rail, normalised to the nominal contact point.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ProfilesConfig {
+    /// Wheel transverse profile: `cylindrical` or a CSV path (y_m, z_m).
+    pub wheel_profile: String,
+    /// Rail transverse profile: `crown` (a circle of `rail_crown_radius_m`) or a CSV path.
+    pub rail_profile: String,
+    /// Rail crown radius in m, used by the `crown` profile and by the Hertz radii.
+    pub rail_crown_radius_m: f64,
+    /// Transverse position y in m of the nominal contact point (the running line) in the
+    /// coordinates of the wheel surface map.
+    pub running_line_y_m: f64,
+}
+
+impl Default for ProfilesConfig {
+    fn default() -> Self {
+        Self {
+            wheel_profile: "cylindrical".to_string(),
+            rail_profile: "crown".to_string(),
+            rail_crown_radius_m: 0.30,
+            running_line_y_m: 0.0,
+        }
+    }
+}
+
+impl ProfilesConfig {
+    pub(crate) fn validate(&self) -> Validation {
+        positive("profiles.rail_crown_radius_m", self.rail_crown_radius_m)?;
+        if !self.running_line_y_m.is_finite() {
+            return Err(ScenarioError::invalid(
+                "profiles.running_line_y_m",
+                self.running_line_y_m,
+                "a finite transverse position",
+            ));
+        }
+        Ok(())
+    }
+}
