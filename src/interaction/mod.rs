@@ -1,0 +1,54 @@
+//! Time-domain wheel/track interaction (paper section 2, eqs. 6–9 and 14; DESIGN.md section 4).
+//!
+//! A rigid wheel under the static preload rolls at constant speed over the track, which is
+//! represented by its complex modes ([`modal_loop`]) or, as an independent check, by direct
+//! Newmark integration of the FE equations ([`newmark`]). The contact force acts at the
+//! wheel's position through the element shape functions; each step is closed implicitly by a
+//! scalar equation in the contact force ([`coupling`]), for either contact law
+//! ([`contact_law`]).
+
+pub mod contact_law;
+pub mod coupling;
+pub mod exponential;
+pub mod history;
+pub mod layout;
+pub mod modal_loop;
+pub mod wheel;
+
+pub use contact_law::{ContactLaw, PatchSize};
+pub use history::eq14_force_n;
+pub use layout::RunLayout;
+pub use modal_loop::{History, ModalTrack, PointWeights, RailPath};
+pub use wheel::Wheel;
+
+use thiserror::Error;
+
+/// Why a simulation stopped.
+#[derive(Debug, Error)]
+pub enum InteractionError {
+    /// The implicit contact step could not be closed.
+    #[error(transparent)]
+    Coupling(#[from] coupling::CouplingError),
+    /// The initial static equilibrium could not be found.
+    #[error("static equilibrium: {0}")]
+    Static(String),
+    /// The state became non-finite.
+    #[error("the simulation became unstable (non-finite state) at step {step}, t = {time_s} s")]
+    Unstable {
+        /// Step index.
+        step: usize,
+        /// Time in s.
+        time_s: f64,
+    },
+    /// The contact solver failed.
+    #[error("contact solver at wheel arc {arc_m} m: {message}")]
+    Contact {
+        /// Wheel arc position of the failing step.
+        arc_m: f64,
+        /// The solver's error.
+        message: String,
+    },
+}
+
+#[cfg(test)]
+mod tests;

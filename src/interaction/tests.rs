@@ -1,0 +1,210 @@
+//! The modal time loop against an independent reference: a one-degree-of-freedom "track"
+//! (mass–spring–damper under the contact point) whose complex modes are known in closed form,
+//! integrated together with the wheel and a Hertz spring by a fine classical Runge–Kutta
+//! scheme in physical coordinates.
+
+use super::contact_law::ContactLaw;
+use super::coupling::LawPoint;
+use super::layout::RunLayout;
+use super::modal_loop::{ModalTrack, PointWeights, RailPath, simulate};
+use super::wheel::Wheel;
+use super::{InteractionError, eq14_force_n};
+use crate::Scenario;
+use faer::c64;
+
+const C_H: f64 = 9.41e10;
+const M_R: f64 = 120.0;
+const K_R: f64 = 1.5e8;
+const C_R: f64 = 3.0e4;
+const DEPTH: f64 = 0.25e-3;
+const LENGTH: f64 = 0.04;
+
+/// Gap of a rounded dip of DEPTH over LENGTH centred on arc 1.0 m.
+fn gap(s: f64) -> f64 {
+    let u = s - 1.0;
+    if u.abs() < 0.5 * LENGTH {
+        0.5 * DEPTH * (1.0 + (2.0 * std::f64::consts::PI * u / LENGTH).cos())
+    } else {
+        0.0
+    }
+}
+
+struct Spring {
+    gap_m: f64,
+}
+
+impl ContactLaw for Spring {
+    fn name(&self) -> &'static str {
+        "hertz"
+    }
+    fn set_wheel_arc(&mut self, s_c_m: f64) -> Result<(), InteractionError> {
+        self.gap_m = gap(s_c_m);
+        Ok(())
+    }
+    fn evaluate(&mut self, approach_m: f64) -> Result<LawPoint, InteractionError> {
+        let d = approach_m - self.gap_m;
+        Ok(if d > 0.0 {
+            LawPoint {
+                force_n: C_H * d.powf(1.5),
+                stiffness_n_per_m: 1.5 * C_H * d.sqrt(),
+            }
+        } else {
+            LawPoint {
+                force_n: 0.0,
+                stiffness_n_per_m: 0.0,
+            }
+        })
+    }
+}
+
+struct OnePoint;
+
+impl RailPath for OnePoint {
+    fn point(&self, _x_m: f64) -> PointWeights {
+        PointWeights {
+            dofs: [0; 4],
+            weights: [1.0, 0.0, 0.0, 0.0],
+        }
+    }
+    fn local_flexibility_m_per_n(&self, _x_m: f64) -> f64 {
+        0.0
+    }
+}
+
+/// Complex modes of m u'' + c u' + k u = F in the first-order form of paper eq. 2:
+/// P = [1; lambda], a = P^T A_T P = c + 2 m lambda, psi = 1/sqrt(a).
+fn sdof_modes() -> ModalTrack {
+    let disc = c64::new(C_R * C_R - 4.0 * M_R * K_R, 0.0).sqrt();
+    let lambda = (c64::new(-C_R, 0.0) + disc) / (2.0 * M_R);
+    let a = c64::new(C_R, 0.0) + lambda * (2.0 * M_R);
+    let psi = c64::new(1.0, 0.0) / a.sqrt();
+    ModalTrack::new(vec![lambda], vec![2.0], vec![psi])
+}
+
+fn scenario() -> Scenario {
+    let mut s = Scenario::default();
+    s.simulation.time_step_s = 1e-5;
+    s.simulation.run_in_m = 0.3;
+    s.simulation.revolutions = 0.05;
+    s
+}
+
+/// Reference: RK4 in physical coordinates with a 100 times smaller step.
+fn reference(layout: &RunLayout, wheel: &Wheel) -> Vec<(f64, f64)> {
+    let f0 = wheel.static_load_n;
+    let u_r0 = f0 / K_R;
+    let mut y = [u_r0 + (f0 / C_H).powf(2.0 / 3.0), 0.0, u_r0, 0.0];
+    let sub = 100;
+    let h = layout.time_step_s / sub as f64;
+    let force = |t: f64, y: &[f64; 4]| {
+        let s = layout.contact_arc_m(layout.start_x_m + layout.speed_m_s * t);
+        let d = y[0] - y[2] - gap(s);
+        if d > 0.0 { C_H * d.powf(1.5) } else { 0.0 }
+    };
+    let rhs = |t: f64, y: &[f64; 4]| {
+        let f = force(t, y);
+        [
+            y[1],
+            (f0 - f) / wheel.mass_kg,
+            y[3],
+            (f - C_R * y[3] - K_R * y[2]) / M_R,
+        ]
+    };
+    let mut out = Vec::new();
+    for n in 0..layout.steps {
+        for j in 0..sub {
+            let t = (n * sub + j) as f64 * h;
+            let k1 = rhs(t, &y);
+            let add = |a: &[f64; 4], k: &[f64; 4], s: f64| std::array::from_fn(|i| a[i] + s * k[i]);
+            let k2 = rhs(t + 0.5 * h, &add(&y, &k1, 0.5 * h));
+            let k3 = rhs(t + 0.5 * h, &add(&y, &k2, 0.5 * h));
+            let k4 = rhs(t + h, &add(&y, &k3, h));
+            y = std::array::from_fn(|i| {
+                y[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+            });
+        }
+        if n + 1 >= layout.window_first_step {
+            out.push((layout.time_s(n + 1), force(layout.time_s(n + 1), &y)));
+        }
+    }
+    out
+}
+
+#[test]
+fn modal_loop_matches_runge_kutta_reference() {
+    let s = scenario();
+    let layout = RunLayout::new(&s, 1.0);
+    let wheel = Wheel {
+        mass_kg: 600.0,
+        static_load_n: 33e3,
+    };
+    let mut law = Spring { gap_m: 0.0 };
+    let hist = simulate(
+        &sdof_modes(),
+        &OnePoint,
+        wheel,
+        &layout,
+        0.0,
+        &mut law,
+        &mut |_| {},
+    )
+    .unwrap();
+    let reference = reference(&layout, &wheel);
+    assert_eq!(reference.len(), hist.contact_force_n.len());
+    let peak = reference.iter().map(|r| r.1).fold(0.0, f64::max);
+    let min = reference.iter().map(|r| r.1).fold(f64::INFINITY, f64::min);
+    // The dip must produce a real impact (and a loss of contact) for the test to mean much.
+    assert!(
+        peak > 1.5 * 33e3 && min == 0.0,
+        "peak {peak} N, min {min} N"
+    );
+    let worst = reference
+        .iter()
+        .zip(&hist.contact_force_n)
+        .map(|(r, f)| (r.1 - f).abs())
+        .fold(0.0, f64::max);
+    // Force linear over a 10 us step: the error is O(h^2 F''), about 1e-3 of the peak here;
+    // 0.5 % of the peak is a safe bound that a wrong coefficient would exceed many times.
+    assert!(
+        worst < 5e-3 * peak,
+        "worst difference {worst} N of peak {peak} N"
+    );
+    // Away from the dip the force is the static load (static equilibrium start, no transient).
+    assert!((hist.contact_force_n[0] - 33e3).abs() < 1e-6 * 33e3);
+}
+
+#[test]
+fn eq14_force_agrees_with_contact_law() {
+    let s = scenario();
+    let layout = RunLayout::new(&s, 1.0);
+    let wheel = Wheel {
+        mass_kg: 600.0,
+        static_load_n: 33e3,
+    };
+    let mut law = Spring { gap_m: 0.0 };
+    let hist = simulate(
+        &sdof_modes(),
+        &OnePoint,
+        wheel,
+        &layout,
+        0.0,
+        &mut law,
+        &mut |_| {},
+    )
+    .unwrap();
+    let eq14 = eq14_force_n(&wheel, &hist, layout.time_step_s);
+    let peak = hist.contact_force_n.iter().cloned().fold(0.0, f64::max);
+    for n in 1..eq14.len() - 1 {
+        let f = &hist.contact_force_n[n - 1..=n + 1];
+        // Away from the contact-loss instants (where F is not smooth) the two readings agree
+        // to O(h^2 F''): 0.2 % of the peak.
+        if f.iter().all(|v| *v > 0.0) {
+            assert!(
+                (eq14[n] - f[1]).abs() < 2e-3 * peak,
+                "step {n}: eq. 14 {} N vs law {} N",
+                eq14[n],
+                f[1]
+            );
+        }
+    }
+}
