@@ -194,8 +194,7 @@ fn eq14_force_agrees_with_contact_law() {
     .unwrap();
     let eq14 = eq14_force_n(&wheel, &hist, layout.time_step_s);
     let peak = hist.contact_force_n.iter().cloned().fold(0.0, f64::max);
-    for n in 1..eq14.len() - 1 {
-        let f = &hist.contact_force_n[n - 1..=n + 1];
+    for (n, f) in hist.contact_force_n.windows(3).enumerate().map(|(i, w)| (i + 1, w)) {
         // Away from the contact-loss instants (where F is not smooth) the two readings agree
         // to O(h^2 F''): 0.2 % of the peak.
         if f.iter().all(|v| *v > 0.0) {
