@@ -15,6 +15,7 @@
 //! their results atomically.
 
 pub mod app;
+pub mod contact;
 pub mod output;
 pub mod scenario;
 
