@@ -72,7 +72,9 @@ pub fn close_step<E: From<CouplingError>>(
 ) -> Result<Closure, E> {
     const MAX_EVALUATIONS: usize = 60;
     let c = compliance_m_per_n;
+    let evaluations = std::cell::Cell::new(0);
     let mut eval = |f: f64| -> Result<LawPoint, E> {
+        evaluations.set(evaluations.get() + 1);
         let approach_m = delta_pred_m - c * f;
         let p = law(approach_m)?;
         if p.force_n.is_finite() && p.stiffness_n_per_m.is_finite() {
@@ -85,31 +87,39 @@ pub fn close_step<E: From<CouplingError>>(
             .into())
         }
     };
-    // Bracket [lo, hi] with phi(lo) <= 0 <= phi(hi).
-    let top = eval(0.0)?;
-    if top.force_n <= 0.0 {
-        return Ok(Closure {
-            force_n: 0.0,
-            approach_m: delta_pred_m,
-            evaluations: 1,
-        });
-    }
-    let (mut lo, mut hi) = (0.0_f64, top.force_n);
-    let mut f = guess_n.clamp(lo, hi);
+    // Bracket [lo, hi] with phi(lo) <= 0 <= phi(hi). Any F >= f(delta_pred) has phi >= 0, so
+    // the upper end is evaluated only if Newton ever needs the fallback (rarely: the
+    // non-Hertz law makes every evaluation a contact solve).
+    let (mut lo, mut hi) = (0.0_f64, f64::INFINITY);
+    let mut f = guess_n.max(0.0);
     let mut change = f64::INFINITY;
-    for n in 2..=MAX_EVALUATIONS {
+    while evaluations.get() < MAX_EVALUATIONS {
         let p = eval(f)?;
         let phi = f - p.force_n;
-        if phi <= 0.0 {
+        if phi == 0.0 {
+            return Ok(Closure {
+                force_n: f,
+                approach_m: delta_pred_m - c * f,
+                evaluations: evaluations.get(),
+            });
+        }
+        if phi < 0.0 {
             lo = f;
         } else {
             hi = f;
+        }
+        if f == 0.0 {
+            // phi(0) = -f(delta_pred) gives the upper end of the bracket for free.
+            hi = hi.min(p.force_n);
         }
         // Newton on phi(F) = F - f(delta_pred - c F): phi' = 1 + c f'.
         let newton = f - phi / (1.0 + c * p.stiffness_n_per_m.max(0.0));
         let next = if (lo..=hi).contains(&newton) {
             newton
         } else {
+            if hi.is_infinite() {
+                hi = eval(0.0)?.force_n.max(lo);
+            }
             0.5 * (lo + hi)
         };
         change = (next - f).abs();
@@ -118,12 +128,12 @@ pub fn close_step<E: From<CouplingError>>(
             return Ok(Closure {
                 force_n: f,
                 approach_m: delta_pred_m - c * f,
-                evaluations: n,
+                evaluations: evaluations.get(),
             });
         }
     }
     Err(CouplingError::NoConvergence {
-        iterations: MAX_EVALUATIONS,
+        iterations: evaluations.get(),
         change_n: change,
     }
     .into())
@@ -173,7 +183,7 @@ mod tests {
     fn separation_gives_zero_force() {
         let r = close_step(-1e-6, 1e-10, 10e3, 1e-9, hertz(9.41e10)).unwrap();
         assert_eq!(r.force_n, 0.0);
-        assert_eq!(r.evaluations, 1);
+        assert!(r.evaluations <= 3, "{} evaluations", r.evaluations);
     }
 
     #[test]

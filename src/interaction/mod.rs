@@ -12,12 +12,14 @@ pub mod coupling;
 pub mod exponential;
 pub mod history;
 pub mod layout;
+pub mod metrics;
 pub mod modal_loop;
 pub mod wheel;
 
 pub use contact_law::{ContactLaw, PatchSize};
 pub use history::eq14_force_n;
 pub use layout::RunLayout;
+pub use metrics::RunMetrics;
 pub use modal_loop::{History, ModalTrack, PointWeights, RailPath};
 pub use wheel::Wheel;
 
