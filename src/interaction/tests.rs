@@ -194,7 +194,12 @@ fn eq14_force_agrees_with_contact_law() {
     .unwrap();
     let eq14 = eq14_force_n(&wheel, &hist, layout.time_step_s);
     let peak = hist.contact_force_n.iter().cloned().fold(0.0, f64::max);
-    for (n, f) in hist.contact_force_n.windows(3).enumerate().map(|(i, w)| (i + 1, w)) {
+    for (n, f) in hist
+        .contact_force_n
+        .windows(3)
+        .enumerate()
+        .map(|(i, w)| (i + 1, w))
+    {
         // Away from the contact-loss instants (where F is not smooth) the two readings agree
         // to O(h^2 F''): 0.2 % of the peak.
         if f.iter().all(|v| *v > 0.0) {
@@ -206,4 +211,173 @@ fn eq14_force_agrees_with_contact_law() {
             );
         }
     }
+}
+
+/// A law on a sampled gap line (linear between samples), with a scaled Hertz constant.
+struct LineLaw {
+    c_h: f64,
+    spacing_m: f64,
+    gap: Vec<f64>,
+    gap_m: f64,
+}
+
+impl LineLaw {
+    fn gap_at(&self, s: f64) -> f64 {
+        let u = s / self.spacing_m;
+        let i = (u.floor() as usize).min(self.gap.len() - 2);
+        let t = u - i as f64;
+        self.gap[i] * (1.0 - t) + self.gap[i + 1] * t
+    }
+}
+
+impl ContactLaw for LineLaw {
+    fn name(&self) -> &'static str {
+        "hertz"
+    }
+    fn set_wheel_arc(&mut self, s_c_m: f64) -> Result<(), InteractionError> {
+        self.gap_m = self.gap_at(s_c_m);
+        Ok(())
+    }
+    fn evaluate(&mut self, approach_m: f64) -> Result<LawPoint, InteractionError> {
+        let d = approach_m - self.gap_m;
+        Ok(if d > 0.0 {
+            LawPoint {
+                force_n: self.c_h * d.powf(1.5),
+                stiffness_n_per_m: 1.5 * self.c_h * d.sqrt(),
+            }
+        } else {
+            LawPoint {
+                force_n: 0.0,
+                stiffness_n_per_m: 0.0,
+            }
+        })
+    }
+}
+
+const RADIUS: f64 = 0.46;
+const FLAT: f64 = 0.05;
+const SMOOTHING: f64 = 0.004;
+
+/// Rigid-wheel centre trajectory over a fresh flat of chord FLAT centred on arc 1.0 m
+/// (-(L/2 - |x|)^2 / 2R over the flat), as a gap (positive = wheel lower), smoothed by a
+/// running mean over SMOOTHING (a contact filter's effect: a finite contact patch makes the
+/// entry into the flat gradual).
+fn fresh_flat_law(c_h: f64) -> LineLaw {
+    let ds = 1e-4;
+    let n = (2.0 / ds) as usize;
+    let raw: Vec<f64> = (0..n)
+        .map(|i| {
+            let x = i as f64 * ds - 1.0;
+            if x.abs() < 0.5 * FLAT {
+                (0.5 * FLAT - x.abs()).powi(2) / (2.0 * RADIUS)
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    let half = (0.5 * SMOOTHING / ds) as usize;
+    let gap = (0..n)
+        .map(|i| {
+            let (a, b) = (i.saturating_sub(half), (i + half).min(n - 1));
+            raw[a..=b].iter().sum::<f64>() / (b - a + 1) as f64
+        })
+        .collect();
+    LineLaw {
+        c_h,
+        spacing_m: ds,
+        gap,
+        gap_m: 0.0,
+    }
+}
+
+fn rigid_track_run(speed_m_s: f64) -> (super::History, LineLaw, RunLayout) {
+    let mut s = Scenario::default();
+    s.vehicle.speed_m_s = speed_m_s;
+    s.simulation.time_step_s = 5e-6;
+    s.simulation.run_in_m = 0.05;
+    s.simulation.revolutions = 0.1 / (2.0 * std::f64::consts::PI * RADIUS);
+    let layout = RunLayout::new(&s, 1.0);
+    let wheel = Wheel {
+        mass_kg: 600.0,
+        static_load_n: 33e3,
+    };
+    let rigid = ModalTrack::new(vec![], vec![], vec![]);
+    // 1e4 times the Hertz constant: the contact resonance (~4 kHz) is then fast compared with
+    // the flat's entry, so the wheel follows the trajectory quasi-statically while in contact.
+    let mut law = fresh_flat_law(1e4 * C_H);
+    let hist = simulate(
+        &rigid,
+        &OnePoint,
+        wheel,
+        &layout,
+        0.0,
+        &mut law,
+        &mut |_| {},
+    )
+    .unwrap();
+    (hist, law, layout)
+}
+
+#[test]
+fn rigid_track_loss_of_contact_speed() {
+    // Kinematics: over the flat the trajectory curves down at 1/R, so the wheel must accelerate
+    // downwards at V^2/R; the preload gives at most F0/M: contact is lost iff V > sqrt(R F0/M).
+    let v_c = (RADIUS * 33e3 / 600.0_f64).sqrt();
+    assert!((v_c * 3.6 - 18.0).abs() < 0.5, "V_c = {} km/h", v_c * 3.6);
+    // Only the entry half of the flat is judged: past the centre the trajectory's kink is an
+    // impact, after which a stiff contact may rebound at any speed. Returns (min, mean).
+    let entry = |speed: f64| {
+        let (hist, _, layout) = rigid_track_run(speed);
+        let lo = layout.impact_x_m - 0.5 * FLAT + SMOOTHING;
+        let hi = layout.impact_x_m - SMOOTHING;
+        let f: Vec<f64> = hist
+            .wheel_position_m
+            .iter()
+            .zip(&hist.contact_force_n)
+            .filter(|(x, _)| **x > lo && **x < hi)
+            .map(|(_, f)| *f)
+            .collect();
+        let min = f.iter().cloned().fold(f64::INFINITY, f64::min);
+        (min, f.iter().sum::<f64>() / f.len() as f64)
+    };
+    // At 0.9 V_c the quasi-static force over the flat's entry is F0 - M V^2/R = 0.19 F0. The
+    // undamped contact rings about it (a few kN after the smoothed onset), so the mean is
+    // compared (5 % of F0) and the minimum must stay positive.
+    let (min, mean) = entry(0.9 * v_c);
+    let quasi_static = 33e3 * (1.0 - 0.81);
+    assert!(min > 0.0, "contact lost over the entry at 0.9 V_c");
+    assert!(
+        (mean - quasi_static).abs() < 0.05 * 33e3,
+        "mean force over the entry at 0.9 V_c: {mean} N, quasi-static {quasi_static} N"
+    );
+    let entry_min = |speed: f64| entry(speed).0;
+    assert_eq!(entry_min(1.1 * v_c), 0.0, "no loss of contact at 1.1 V_c");
+}
+
+#[test]
+fn rigid_track_landing_velocity() {
+    // Free flight from the flat's entry: the relative approach velocity at landing is
+    // L sqrt(F0 / (M R)) whatever the speed (rigid-wheel kinematics). At 3 V_c the landing is a
+    // quarter of the flat length past its centre, clear of the smoothed kink.
+    let v_c = (RADIUS * 33e3 / 600.0_f64).sqrt();
+    let (hist, law, layout) = rigid_track_run(3.0 * v_c);
+    let f = &hist.contact_force_n;
+    let first_loss = f.iter().position(|v| *v == 0.0).expect("contact is lost");
+    let landing = first_loss
+        + f[first_loss..]
+            .iter()
+            .position(|v| *v > 0.0)
+            .expect("lands");
+    let gap = |n: usize| law.gap_at(layout.contact_arc_m(hist.wheel_position_m[n]));
+    // delta_eff = u_w - u_r - gap, u_r = 0 on the rigid track; its rate just before landing.
+    let d = |n: usize| hist.wheel_displacement_m[n] - gap(n);
+    let h = layout.time_step_s;
+    let velocity = (d(landing - 1) - d(landing - 3)) / (2.0 * h);
+    let expected = FLAT * (33e3 / (600.0 * RADIUS)).sqrt();
+    // 3 %: the smoothing delays the lift-off by about SMOOTHING / (2 V) and the rate is a
+    // finite difference over two steps before landing.
+    assert!(
+        (velocity - expected).abs() < 0.03 * expected,
+        "landing velocity {velocity} m/s, kinematics {expected} m/s"
+    );
 }
