@@ -342,12 +342,12 @@ fn rigid_track_loss_of_contact_speed() {
     };
     // At 0.9 V_c the quasi-static force over the flat's entry is F0 - M V^2/R = 0.19 F0. The
     // undamped contact rings about it (a few kN after the smoothed onset), so the mean is
-    // compared (5 % of F0) and the minimum must stay positive.
+    // compared (1 % of F0; measured 0.15 %) and the minimum must stay positive.
     let (min, mean) = entry(0.9 * v_c);
     let quasi_static = 33e3 * (1.0 - 0.81);
     assert!(min > 0.0, "contact lost over the entry at 0.9 V_c");
     assert!(
-        (mean - quasi_static).abs() < 0.05 * 33e3,
+        (mean - quasi_static).abs() < 0.01 * 33e3,
         "mean force over the entry at 0.9 V_c: {mean} N, quasi-static {quasi_static} N"
     );
     let entry_min = |speed: f64| entry(speed).0;
