@@ -17,5 +17,6 @@
 pub mod app;
 pub mod output;
 pub mod scenario;
+pub mod track;
 
 pub use scenario::Scenario;

@@ -1,0 +1,262 @@
+//! On-disk cache of the complex modal basis.
+//!
+//! Key: SHA-256 of a format version and the JSON of the track-defining scenario sections
+//! (`rail`, `support`, `mesh`, `modes.max_frequency_hz`). File `modes-<key>.bin` in the cache
+//! directory: a little-endian binary with the exact f64 bits (header, undamped frequencies, one
+//! member of each conjugate mode pair and the real modes), closed by the SHA-256 of everything
+//! before it. A file that is truncated, fails the checksum, or belongs to another key or mesh
+//! is recomputed and overwritten, never trusted.
+
+use super::TrackError;
+use super::assembly::TrackModel;
+use super::modal::ModalBasis;
+use crate::Scenario;
+use crate::scenario::ModesConfig;
+use faer::{Mat, c64};
+use sha2::{Digest, Sha256};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// Version of the cache file layout and of the modal algorithm; bump on any change.
+pub const FORMAT_VERSION: u32 = 1;
+const MAGIC: &[u8; 8] = b"RIMODES\0";
+
+/// What happened with the cache for one request.
+#[derive(Debug, Clone, PartialEq)]
+pub enum CacheStatus {
+    /// Caching disabled (`modes.cache = false` or `--no-cache`).
+    Disabled,
+    /// Loaded from this file.
+    Hit(PathBuf),
+    /// Not in the cache: computed and stored in this file.
+    Stored(PathBuf),
+    /// The file existed but was unusable (reason); recomputed and overwritten.
+    Replaced(PathBuf, String),
+    /// Computed, but the cache could not be written (reason); the result is still valid.
+    NotStored(PathBuf, String),
+}
+
+fn hex(bytes: &[u8]) -> String {
+    bytes.iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// The cache key of a scenario's track: hex SHA-256 of the format version and the sections
+/// that define the track and its modes.
+pub fn cache_key(s: &Scenario) -> String {
+    let mut h = Sha256::new();
+    h.update(format!("railimpact-modes-v{FORMAT_VERSION}\n").as_bytes());
+    for part in [
+        serde_json::to_string(&s.rail),
+        serde_json::to_string(&s.support),
+        serde_json::to_string(&s.mesh),
+        serde_json::to_string(&s.modes.max_frequency_hz),
+    ] {
+        // Plain data with finite floats always serialises; an error would only shorten the key.
+        h.update(part.unwrap_or_default().as_bytes());
+        h.update(b"\n");
+    }
+    hex(&h.finalize())
+}
+
+/// The cache directory: `modes.cache_dir`, else `$XDG_CACHE_HOME/railimpact`, else
+/// `$HOME/.cache/railimpact`; `None` when none of them is set.
+pub fn cache_dir(cfg: &ModesConfig) -> Option<PathBuf> {
+    if !cfg.cache_dir.is_empty() {
+        return Some(PathBuf::from(&cfg.cache_dir));
+    }
+    if let Some(x) = std::env::var_os("XDG_CACHE_HOME").filter(|v| !v.is_empty()) {
+        return Some(PathBuf::from(x).join("railimpact"));
+    }
+    std::env::var_os("HOME")
+        .filter(|v| !v.is_empty())
+        .map(|h| PathBuf::from(h).join(".cache").join("railimpact"))
+}
+
+/// The cache file of a key in a directory.
+pub fn cache_file(dir: &Path, key: &str) -> PathBuf {
+    dir.join(format!("modes-{key}.bin"))
+}
+
+/// Remove every modal cache file (`modes-*.bin`) in `dir`; returns how many were removed.
+pub fn clear(dir: &Path) -> Result<usize, TrackError> {
+    let entries = match std::fs::read_dir(dir) {
+        Ok(e) => e,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(0),
+        Err(e) => return Err(TrackError::Cache(format!("cannot list {}: {e}", dir.display()))),
+    };
+    let mut n = 0;
+    for entry in entries {
+        let entry = entry.map_err(|e| TrackError::Cache(format!("{}: {e}", dir.display())))?;
+        let name = entry.file_name().to_string_lossy().into_owned();
+        if name.starts_with("modes-") && name.ends_with(".bin") {
+            std::fs::remove_file(entry.path()).map_err(|e| {
+                TrackError::Cache(format!("cannot remove {}: {e}", entry.path().display()))
+            })?;
+            n += 1;
+        }
+    }
+    Ok(n)
+}
+
+fn put_u64(b: &mut Vec<u8>, v: u64) {
+    b.extend_from_slice(&v.to_le_bytes());
+}
+fn put_f64(b: &mut Vec<u8>, v: f64) {
+    b.extend_from_slice(&v.to_le_bytes());
+}
+
+/// Serialise a basis (see the module documentation for the layout).
+pub fn encode(basis: &ModalBasis, key: &str) -> Vec<u8> {
+    let n = basis.modes.nrows();
+    let lam = &basis.eigenvalues;
+    // Stored columns: the first member of each pair, and the real modes.
+    let mut stored = Vec::new();
+    let mut k = 0;
+    while k < lam.len() {
+        stored.push(k);
+        k += if lam[k].im > 0.0 { 2 } else { 1 };
+    }
+    let mut b = Vec::with_capacity(96 + stored.len() * (n + 1) * 16);
+    b.extend_from_slice(MAGIC);
+    b.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
+    b.extend_from_slice(key.as_bytes());
+    put_u64(&mut b, n as u64);
+    put_u64(&mut b, basis.undamped_hz.len() as u64);
+    put_u64(&mut b, stored.len() as u64);
+    put_f64(&mut b, basis.max_frequency_hz);
+    for &f in &basis.undamped_hz {
+        put_f64(&mut b, f);
+    }
+    for &k in &stored {
+        put_f64(&mut b, lam[k].re);
+        put_f64(&mut b, lam[k].im);
+        for i in 0..n {
+            put_f64(&mut b, basis.modes[(i, k)].re);
+            put_f64(&mut b, basis.modes[(i, k)].im);
+        }
+    }
+    let digest = Sha256::digest(&b);
+    b.extend_from_slice(&digest);
+    b
+}
+
+/// Byte reader over a checked buffer.
+struct Reader<'a> {
+    b: &'a [u8],
+    pos: usize,
+}
+impl Reader<'_> {
+    fn take(&mut self, n: usize) -> Result<&[u8], String> {
+        let end = self.pos.checked_add(n).filter(|&e| e <= self.b.len());
+        let end = end.ok_or("truncated file")?;
+        let s = &self.b[self.pos..end];
+        self.pos = end;
+        Ok(s)
+    }
+    fn u64(&mut self) -> Result<u64, String> {
+        let s = self.take(8)?;
+        Ok(u64::from_le_bytes(s.try_into().map_err(|_| "truncated file")?))
+    }
+    fn f64(&mut self) -> Result<f64, String> {
+        Ok(f64::from_bits(self.u64()?))
+    }
+}
+
+/// Deserialise and check a basis for `key` and a track of `n_dof` DOFs.
+pub fn decode(bytes: &[u8], key: &str, n_dof: usize) -> Result<ModalBasis, String> {
+    if bytes.len() < 32 {
+        return Err("truncated file".into());
+    }
+    let (body, digest) = bytes.split_at(bytes.len() - 32);
+    if Sha256::digest(body).as_slice() != digest {
+        return Err("checksum mismatch".into());
+    }
+    let mut r = Reader { b: body, pos: 0 };
+    if r.take(8)? != MAGIC {
+        return Err("not a railimpact modal cache".into());
+    }
+    let version = u32::from_le_bytes(r.take(4)?.try_into().map_err(|_| "truncated file")?);
+    if version != FORMAT_VERSION {
+        return Err(format!("format version {version}, expected {FORMAT_VERSION}"));
+    }
+    if r.take(key.len())? != key.as_bytes() {
+        return Err("key mismatch".into());
+    }
+    let n = r.u64()? as usize;
+    if n != n_dof {
+        return Err(format!("{n} DOFs, the track has {n_dof}"));
+    }
+    let n_real = r.u64()? as usize;
+    let n_stored = r.u64()? as usize;
+    let expected = r.pos + 8 + 8 * n_real + n_stored * (n + 1) * 16;
+    if expected != body.len() {
+        return Err("inconsistent size".into());
+    }
+    let max_frequency_hz = r.f64()?;
+    let undamped_hz = (0..n_real).map(|_| r.f64()).collect::<Result<Vec<_>, _>>()?;
+    let mut eigenvalues = Vec::new();
+    let mut columns: Vec<Vec<c64>> = Vec::new();
+    for _ in 0..n_stored {
+        let lam = c64::new(r.f64()?, r.f64()?);
+        let mut col = Vec::with_capacity(n);
+        for _ in 0..n {
+            col.push(c64::new(r.f64()?, r.f64()?));
+        }
+        let pair = lam.im > 0.0;
+        eigenvalues.push(lam);
+        if pair {
+            eigenvalues.push(lam.conj());
+            let conj: Vec<c64> = col.iter().map(|z| z.conj()).collect();
+            columns.push(col);
+            columns.push(conj);
+        } else {
+            columns.push(col);
+        }
+    }
+    if eigenvalues.iter().any(|l| !l.re.is_finite() || !l.im.is_finite()) {
+        return Err("non-finite eigenvalue".into());
+    }
+    let modes = Mat::<c64>::from_fn(n, columns.len(), |i, j| columns[j][i]);
+    Ok(ModalBasis {
+        max_frequency_hz,
+        undamped_hz,
+        eigenvalues,
+        modes,
+    })
+}
+
+impl ModalBasis {
+    /// The basis from the cache when `cfg.cache` is on and a valid file for `key` exists;
+    /// otherwise computed with [`ModalBasis::compute`] (and stored when caching is on).
+    /// `key` is normally [`cache_key`] of the scenario.
+    pub fn load_or_compute(
+        track: &TrackModel,
+        cfg: &ModesConfig,
+        key: &str,
+    ) -> Result<(ModalBasis, CacheStatus), TrackError> {
+        let dir = match (cfg.cache, cache_dir(cfg)) {
+            (true, Some(d)) => d,
+            _ => return Ok((ModalBasis::compute(track, cfg)?, CacheStatus::Disabled)),
+        };
+        let path = cache_file(&dir, key);
+        let previous = match std::fs::read(&path) {
+            Ok(bytes) => match decode(&bytes, key, track.n_dof()) {
+                Ok(basis) => return Ok((basis, CacheStatus::Hit(path))),
+                Err(reason) => Some(reason),
+            },
+            Err(_) => None,
+        };
+        let basis = ModalBasis::compute(track, cfg)?;
+        let bytes = encode(&basis, key);
+        let status = match crate::output::atomic::write_atomic(&path, |out: &mut dyn Write| {
+            Ok(out.write_all(&bytes)?)
+        }) {
+            Err(e) => CacheStatus::NotStored(path, format!("{e:#}")),
+            Ok(()) => match previous {
+                Some(reason) => CacheStatus::Replaced(path, reason),
+                None => CacheStatus::Stored(path),
+            },
+        };
+        Ok((basis, status))
+    }
+}

@@ -1,0 +1,38 @@
+//! The track: Timoshenko finite-element rail on discrete pad–sleeper–ballast supports
+//! (paper section 2, DESIGN.md sections 3–4), its direct frequency-domain receptance, its
+//! complex modes and their on-disk cache.
+
+pub mod analytic;
+pub mod assembly;
+pub mod cache;
+pub mod element;
+pub mod mesh;
+pub mod modal;
+pub mod receptance;
+
+pub use assembly::{RailPoint, TrackModel};
+pub use cache::{CacheStatus, cache_key};
+pub use modal::ModalBasis;
+pub use receptance::{receptance_direct, receptance_direct_multi};
+
+use crate::scenario::ScenarioError;
+
+/// Why a track computation failed.
+#[derive(Debug, thiserror::Error)]
+pub enum TrackError {
+    /// The scenario's track sections are invalid.
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    /// The sparse matrices could not be built.
+    #[error("track assembly failed: {0}")]
+    Assembly(String),
+    /// A matrix that must be invertible is not.
+    #[error("singular track matrix: {0}")]
+    Singular(String),
+    /// An eigen-decomposition failed or its residual check did not pass.
+    #[error("track modal decomposition failed: {0}")]
+    Eigen(String),
+    /// The modal cache could not be written or read (a corrupt file is recomputed instead).
+    #[error("modal cache: {0}")]
+    Cache(String),
+}

@@ -1,0 +1,112 @@
+//! Direct frequency-domain receptance of the FE track.
+//!
+//! For each circular frequency omega the damped dynamic stiffness
+//! D(omega) = K_rail (1 + i eta) + K_support + i omega C - omega^2 M (time dependence e^{i omega t})
+//! is factorised by sparse LU with partial pivoting (the symbolic analysis done once per sweep)
+//! and solved for unit point forces; frequencies run in parallel (rayon), each factorisation
+//! sequentially.
+
+use super::TrackError;
+use super::assembly::TrackModel;
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::sparse::SparseColMatRef;
+use faer::sparse::linalg::lu::{LuRef, NumericLu, SymbolicLu, factorize_symbolic_lu};
+use faer::{Conj, Mat, Par, c64};
+use rayon::prelude::*;
+
+/// Driving-point receptance w(x)/F(x) in m/N at `x_m` for each frequency in Hz
+/// (positive = in phase with the force, e^{i omega t} convention).
+pub fn receptance_direct(
+    track: &TrackModel,
+    x_m: f64,
+    freqs_hz: &[f64],
+) -> Result<Vec<c64>, TrackError> {
+    Ok(receptance_direct_multi(track, &[x_m], freqs_hz)?
+        .into_iter()
+        .map(|row| row[0])
+        .collect())
+}
+
+/// Driving-point receptances at several rail points, one factorisation per frequency:
+/// result[f][p] = w(x_p)/F(x_p) in m/N.
+pub fn receptance_direct_multi(
+    track: &TrackModel,
+    xs_m: &[f64],
+    freqs_hz: &[f64],
+) -> Result<Vec<Vec<c64>>, TrackError> {
+    let pairs: Vec<(f64, f64)> = xs_m.iter().map(|&x| (x, x)).collect();
+    transfer_receptance_direct(track, &pairs, freqs_hz)
+}
+
+/// Transfer receptances w(x_resp)/F(x_force) in m/N for (x_resp, x_force) pairs:
+/// result[f][p]. One LU per frequency, one solve per distinct force point.
+pub fn transfer_receptance_direct(
+    track: &TrackModel,
+    pairs_m: &[(f64, f64)],
+    freqs_hz: &[f64],
+) -> Result<Vec<Vec<c64>>, TrackError> {
+    let (pattern, [m, c, kr, ks]) = track.pattern_values();
+    let symbolic = factorize_symbolic_lu(pattern.as_ref(), Default::default())
+        .map_err(|e| TrackError::Singular(format!("symbolic LU of D(omega): {e:?}")))?;
+    let n = track.n_dof();
+    let mut force_x: Vec<f64> = pairs_m.iter().map(|p| p.1).collect();
+    force_x.sort_by(f64::total_cmp);
+    force_x.dedup();
+    let mut rhs0 = Mat::<c64>::zeros(n, force_x.len());
+    for (j, &x) in force_x.iter().enumerate() {
+        let p = track.rail_point(x);
+        for i in 0..4 {
+            rhs0[(p.dofs[i], j)] += c64::new(p.weights[i], 0.0);
+        }
+    }
+    let eta = track.rail_loss_factor();
+    freqs_hz
+        .par_iter()
+        .map(|&f| {
+            let w = 2.0 * std::f64::consts::PI * f;
+            let vals: Vec<c64> = (0..m.len())
+                .map(|i| {
+                    c64::new(kr[i] + ks[i] - w * w * m[i], eta * kr[i] + w * c[i])
+                })
+                .collect();
+            let d = SparseColMatRef::new(pattern.as_ref(), &vals);
+            let mut rhs = rhs0.clone();
+            solve_in_place(&symbolic, d, &mut rhs)
+                .map_err(|e| TrackError::Singular(format!("D(omega) at {f} Hz: {e}")))?;
+            Ok(pairs_m
+                .iter()
+                .map(|&(xr, xf)| {
+                    let j = force_x.partition_point(|&v| v < xf);
+                    let col: Vec<c64> = (0..n).map(|i| rhs[(i, j)]).collect();
+                    track.rail_point(xr).interpolate(&col)
+                })
+                .collect())
+        })
+        .collect()
+}
+
+/// Factorise `d` with the given symbolic LU (sequentially) and overwrite `rhs` with d^{-1} rhs.
+fn solve_in_place(
+    symbolic: &SymbolicLu<usize>,
+    d: SparseColMatRef<'_, usize, c64>,
+    rhs: &mut Mat<c64>,
+) -> Result<(), String> {
+    let par = Par::Seq;
+    let mut numeric = NumericLu::<usize, c64>::new();
+    let mut buf = MemBuffer::try_new(
+        symbolic
+            .factorize_numeric_lu_scratch::<c64>(par, Default::default())
+            .or(symbolic.solve_in_place_scratch::<c64>(rhs.ncols(), par)),
+    )
+    .map_err(|e| format!("out of memory: {e:?}"))?;
+    let stack = MemStack::new(&mut buf);
+    symbolic
+        .factorize_numeric_lu(&mut numeric, d, par, stack, Default::default())
+        .map_err(|e| format!("{e:?}"))?;
+    let lu = LuRef::new_unchecked(symbolic, &numeric);
+    lu.solve_in_place_with_conj(Conj::No, rhs.as_mut(), par, stack);
+    if rhs.col_iter().flat_map(|c| c.iter().copied().collect::<Vec<_>>()).any(|z| !z.re.is_finite() || !z.im.is_finite()) {
+        return Err("non-finite solution (singular dynamic stiffness)".into());
+    }
+    Ok(())
+}
