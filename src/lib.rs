@@ -19,5 +19,6 @@ pub mod contact;
 pub mod interaction;
 pub mod output;
 pub mod scenario;
+pub mod track;
 
 pub use scenario::Scenario;
