@@ -14,6 +14,8 @@ pub mod history;
 pub mod layout;
 pub mod metrics;
 pub mod modal_loop;
+pub mod newmark;
+pub mod track_path;
 pub mod wheel;
 
 pub use contact_law::{ContactLaw, PatchSize};
@@ -21,6 +23,7 @@ pub use history::eq14_force_n;
 pub use layout::RunLayout;
 pub use metrics::RunMetrics;
 pub use modal_loop::{History, ModalTrack, PointWeights, RailPath};
+pub use track_path::{TrackPath, modal_track};
 pub use wheel::Wheel;
 
 use thiserror::Error;

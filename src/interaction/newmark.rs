@@ -1,0 +1,161 @@
+//! Independent check of the modal time loop: direct Newmark integration (average acceleration,
+//! beta = 1/4, gamma = 1/2) of the full FE equations M u'' + C u' + K u = N(x_w)^T F, no modes.
+//!
+//! The effective stiffness K^ = K + (2/h) C + (4/h^2) M is factorised once (sparse Cholesky).
+//! Each step solves twice: the predictor u_pred = K^-1 r(u_n, v_n, a_n) with F_(n+1) = 0 and the
+//! unit-load response g = K^-1 N(x_(n+1))^T, so that u_(n+1) = u_pred + g F_(n+1) and the rail
+//! deflection under the wheel is N u_pred + (N g + bubble) F_(n+1). The wheel is integrated by
+//! the same average-acceleration rule, and the step is closed by the same scalar contact
+//! equation as the modal loop. Unconditionally stable, second-order accurate, with a period
+//! error that shrinks as h^2: a different scheme from the modal exponential integrator, which
+//! makes the agreement of the two a real check.
+
+use super::InteractionError;
+use super::contact_law::{ContactLaw, approach_for_force};
+use super::coupling::close_step;
+use super::layout::RunLayout;
+use super::modal_loop::History;
+use super::wheel::Wheel;
+use crate::track::TrackModel;
+use faer::linalg::solvers::Solve;
+use faer::sparse::SparseColMat;
+use faer::sparse::linalg::solvers::Llt;
+use faer::{Mat, Side};
+
+/// y = A x for a sparse matrix and a dense vector.
+fn sparse_mul(a: &SparseColMat<usize, f64>, x: &[f64], y: &mut [f64]) {
+    y.iter_mut().for_each(|v| *v = 0.0);
+    let a = a.as_ref();
+    for (j, &xj) in x.iter().enumerate() {
+        if xj == 0.0 {
+            continue;
+        }
+        for (&i, &v) in a.row_idx_of_col_raw(j).iter().zip(a.val_of_col(j)) {
+            y[i] += v * xj;
+        }
+    }
+}
+
+fn solve(llt: &Llt<usize, f64>, rhs: &[f64]) -> Vec<f64> {
+    let b = Mat::<f64>::from_fn(rhs.len(), 1, |i, _| rhs[i]);
+    let x = llt.solve(&b);
+    (0..rhs.len()).map(|i| x[(i, 0)]).collect()
+}
+
+/// Run the coupled simulation by direct Newmark integration of the FE track.
+pub fn simulate(
+    track: &TrackModel,
+    wheel: Wheel,
+    layout: &RunLayout,
+    accelerometer_x_m: f64,
+    law: &mut dyn ContactLaw,
+) -> Result<History, InteractionError> {
+    let n = track.n_dof();
+    let h = layout.time_step_s;
+    let f0 = wheel.static_load_n;
+    let (m, c, k) = (track.mass(), track.damping(), track.stiffness());
+    // K^ = K + (2/h) C + (4/h^2) M on the union pattern (all three are symmetric).
+    let mut triplets = Vec::new();
+    for (mat, s) in [(k, 1.0), (c, 2.0 / h), (m, 4.0 / (h * h))] {
+        let a = mat.as_ref();
+        for j in 0..a.ncols() {
+            for (&i, &v) in a.row_idx_of_col_raw(j).iter().zip(a.val_of_col(j)) {
+                triplets.push(faer::sparse::Triplet::new(i, j, s * v));
+            }
+        }
+    }
+    let k_eff = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &triplets)
+        .map_err(|e| InteractionError::Static(format!("effective stiffness assembly: {e:?}")))?;
+    let llt = k_eff.sp_cholesky(Side::Lower).map_err(|e| {
+        InteractionError::Static(format!("effective stiffness factorisation: {e:?}"))
+    })?;
+
+    let acc_pt = track.rail_point(accelerometer_x_m);
+    let x0 = layout.wheel_x_m(0);
+    let p0 = track.rail_point(x0);
+    // Static equilibrium: K u0 = N^T F0.
+    let mut f = vec![0.0; n];
+    for (&d, &w) in p0.dofs.iter().zip(&p0.weights) {
+        f[d] += w * f0;
+    }
+    let b = Mat::<f64>::from_fn(n, 1, |i, _| f[i]);
+    let u0 = track.static_factor().solve(&b);
+    let mut u: Vec<f64> = (0..n).map(|i| u0[(i, 0)]).collect();
+    let mut v = vec![0.0; n];
+    let mut a = vec![0.0; n];
+    let rail0 = p0.interpolate(&u) + track.bubble_flexibility_m_per_n(x0) * f0;
+    law.set_wheel_arc(layout.contact_arc_m(x0))?;
+    let delta0 = approach_for_force(law, f0)?;
+    let (mut uw, mut vw, mut aw) = (rail0 + delta0, 0.0, 0.0);
+    let mut force = f0;
+
+    let mut hist = History {
+        model: law.name().to_string(),
+        steps: layout.steps,
+        ..History::default()
+    };
+    let (mut mv, mut cv) = (vec![0.0; n], vec![0.0; n]);
+    let mut tmp = vec![0.0; n];
+    for step in 0..layout.steps {
+        let x1 = layout.wheel_x_m(step + 1);
+        let p1 = track.rail_point(x1);
+        // r = M (4/h^2 u + 4/h v + a) + C (2/h u + v)
+        for i in 0..n {
+            tmp[i] = 4.0 / (h * h) * u[i] + 4.0 / h * v[i] + a[i];
+        }
+        sparse_mul(m, &tmp, &mut mv);
+        for i in 0..n {
+            tmp[i] = 2.0 / h * u[i] + v[i];
+        }
+        sparse_mul(c, &tmp, &mut cv);
+        let r: Vec<f64> = mv.iter().zip(&cv).map(|(x, y)| x + y).collect();
+        let u_pred = solve(&llt, &r);
+        let mut unit = vec![0.0; n];
+        for (&d, &w) in p1.dofs.iter().zip(&p1.weights) {
+            unit[d] += w;
+        }
+        let g = solve(&llt, &unit);
+        let rail_pred = p1.interpolate(&u_pred);
+        let compliance = p1.interpolate(&g) + track.bubble_flexibility_m_per_n(x1);
+        // Wheel, average acceleration: u_w(n+1) = u_w + h v_w + h^2/4 (a_w + (F0 - F1)/M).
+        let wheel_pred = uw + h * vw + 0.25 * h * h * (aw + f0 / wheel.mass_kg);
+        let wheel_compliance = 0.25 * h * h / wheel.mass_kg;
+        law.set_wheel_arc(layout.contact_arc_m(x1))?;
+        let closure = close_step(
+            wheel_pred - rail_pred,
+            compliance + wheel_compliance,
+            force,
+            1e-9 * f0,
+            |d| law.evaluate(d),
+        )?;
+        hist.law_evaluations += closure.evaluations;
+        let f1 = closure.force_n;
+        for i in 0..n {
+            let un = u_pred[i] + g[i] * f1;
+            let an = 4.0 / (h * h) * (un - u[i]) - 4.0 / h * v[i] - a[i];
+            v[i] += 0.5 * h * (a[i] + an);
+            a[i] = an;
+            u[i] = un;
+        }
+        let aw1 = wheel.acceleration_m_s2(f1);
+        uw = wheel_pred - wheel_compliance * f1;
+        vw += 0.5 * h * (aw + aw1);
+        aw = aw1;
+        force = f1;
+        if !uw.is_finite() {
+            return Err(InteractionError::Unstable {
+                step: step + 1,
+                time_s: layout.time_s(step + 1),
+            });
+        }
+        if step + 1 >= layout.window_first_step {
+            hist.time_s.push(layout.time_s(step + 1));
+            hist.wheel_position_m.push(x1);
+            hist.contact_force_n.push(f1);
+            hist.wheel_displacement_m.push(uw);
+            hist.rail_displacement_m.push(rail_pred + compliance * f1);
+            hist.rail_acceleration_m_s2.push(acc_pt.interpolate(&a));
+        }
+    }
+    Ok(hist)
+}
