@@ -8,12 +8,25 @@ use railimpact::interaction::{
     InteractionError, RunLayout, TrackPath, Wheel, modal_loop, modal_track, newmark,
 };
 use railimpact::track::{ModalBasis, TrackModel};
+use std::sync::OnceLock;
 use std::time::Instant;
+
+/// The default track and its modal basis, computed once for all tests of this file.
+fn default_track() -> &'static (TrackModel, ModalBasis) {
+    static TRACK: OnceLock<(TrackModel, ModalBasis)> = OnceLock::new();
+    TRACK.get_or_init(|| {
+        let s = Scenario::default();
+        let track = TrackModel::from_scenario(&s).unwrap();
+        let basis = ModalBasis::compute(&track, &s.modes).unwrap();
+        (track, basis)
+    })
+}
 
 const C_H: f64 = 9.41e10;
 
-/// Hertz spring over a rounded dip 0.3 mm deep and 40 mm long at arc 1.0 m.
+/// Hertz spring over a rounded dip `depth_m` deep and 40 mm long at arc 1.0 m.
 struct Dip {
+    depth_m: f64,
     gap_m: f64,
 }
 
@@ -24,7 +37,7 @@ impl ContactLaw for Dip {
     fn set_wheel_arc(&mut self, s: f64) -> Result<(), InteractionError> {
         let u = s - 1.0;
         self.gap_m = if u.abs() < 0.02 {
-            0.15e-3 * (1.0 + (2.0 * std::f64::consts::PI * u / 0.04).cos())
+            0.5 * self.depth_m * (1.0 + (2.0 * std::f64::consts::PI * u / 0.04).cos())
         } else {
             0.0
         };
@@ -52,10 +65,7 @@ fn modal_and_newmark_agree_on_fe_track() {
     s.simulation.revolutions = 0.4;
     s.simulation.run_in_m = 0.3;
     let t = Instant::now();
-    let track = TrackModel::from_scenario(&s).unwrap();
-    let t_track = t.elapsed();
-    let t = Instant::now();
-    let basis = ModalBasis::compute(&track, &s.modes).unwrap();
+    let (track, basis) = default_track();
     let t_modes = t.elapsed();
     let layout = RunLayout::new(&s, 1.0);
     let wheel = Wheel {
@@ -63,7 +73,7 @@ fn modal_and_newmark_agree_on_fe_track() {
         static_load_n: s.vehicle.static_load_n,
     };
     let t = Instant::now();
-    let modal = modal_track(&basis);
+    let modal = modal_track(basis);
     let path = TrackPath::new(
         &track,
         &basis,
@@ -78,16 +88,29 @@ fn modal_and_newmark_agree_on_fe_track() {
         wheel,
         &layout,
         0.0,
-        &mut Dip { gap_m: 0.0 },
+        &mut Dip {
+            depth_m: 0.3e-3,
+            gap_m: 0.0,
+        },
         &mut |_| {},
     )
     .unwrap();
     let t_modal = t.elapsed();
     let t = Instant::now();
-    let hn = newmark::simulate(&track, wheel, &layout, 0.0, &mut Dip { gap_m: 0.0 }).unwrap();
+    let hn = newmark::simulate(
+        track,
+        wheel,
+        &layout,
+        0.0,
+        &mut Dip {
+            depth_m: 0.3e-3,
+            gap_m: 0.0,
+        },
+    )
+    .unwrap();
     let t_newmark = t.elapsed();
     eprintln!(
-        "dofs {} modes {} (stored {}), track {t_track:?}, modes {t_modes:?}, path {t_path:?}, modal {t_modal:?} ({} steps), newmark {t_newmark:?}",
+        "dofs {} modes {} (stored {}), track + modes {t_modes:?}, path {t_path:?}, modal {t_modal:?} ({} steps), newmark {t_newmark:?}",
         track.n_dof(),
         basis.n_modes(),
         modal.n_modes(),
@@ -109,5 +132,102 @@ fn modal_and_newmark_agree_on_fe_track() {
     assert!(
         worst < 0.01 * peak,
         "modal vs Newmark: worst difference {worst} N, peak {peak} N"
+    );
+}
+
+/// Amplitude of the component of `f` at frequency `freq_hz` (single-bin DFT over the samples).
+fn amplitude_at(time_s: &[f64], f: &[f64], freq_hz: f64) -> f64 {
+    let w = 2.0 * std::f64::consts::PI * freq_hz;
+    let (mut re, mut im) = (0.0, 0.0);
+    for (t, v) in time_s.iter().zip(f) {
+        re += v * (w * t).cos();
+        im -= v * (w * t).sin();
+    }
+    2.0 * (re * re + im * im).sqrt() / f.len() as f64
+}
+
+#[test]
+fn smooth_wheel_has_no_element_ripple() {
+    let s = Scenario::default();
+    let (track, basis) = default_track();
+    let layout = RunLayout::new(&s, 1.0);
+    let wheel = Wheel {
+        mass_kg: s.vehicle.wheel_mass_kg,
+        static_load_n: s.vehicle.static_load_n,
+    };
+    let modal = modal_track(basis);
+    let path = TrackPath::new(
+        track,
+        basis,
+        layout.start_x_m - 0.1,
+        layout.window_end_x_m + 0.1,
+    );
+    let mut smooth = Dip {
+        depth_m: 0.0,
+        gap_m: 0.0,
+    };
+    let h =
+        modal_loop::simulate(&modal, &path, wheel, &layout, 0.0, &mut smooth, &mut |_| {}).unwrap();
+    let f0 = s.vehicle.static_load_n;
+    // Mean over a whole number of sleeper bays.
+    let bay_samples =
+        (s.support.sleeper_spacing_m / (layout.speed_m_s * layout.time_step_s)).round() as usize;
+    let n = (h.contact_force_n.len() / bay_samples) * bay_samples;
+    let f = &h.contact_force_n[..n];
+    let t = &h.time_s[..n];
+    let mean = f.iter().sum::<f64>() / n as f64;
+    let sleeper_hz = layout.speed_m_s / s.support.sleeper_spacing_m;
+    let element_hz = layout.speed_m_s / s.mesh.element_length_m;
+    let sleeper = amplitude_at(t, f, sleeper_hz);
+    let element = amplitude_at(t, f, element_hz);
+    eprintln!(
+        "mean {mean} N ({:+.4} %), sleeper-passing {sleeper_hz:.1} Hz amplitude {sleeper:.1} N, element-passing {element_hz:.0} Hz amplitude {element:.3} N",
+        100.0 * (mean / f0 - 1.0)
+    );
+    assert!(
+        (mean - f0).abs() < 1e-3 * f0,
+        "mean force {mean} N vs static load {f0} N"
+    );
+    assert!(
+        element < 0.01 * f0,
+        "ripple at V/element length {element} N"
+    );
+}
+
+#[test]
+fn halving_the_time_step_changes_the_peak_force_little() {
+    let (track, basis) = default_track();
+    let modal = modal_track(basis);
+    let peak = |h_s: f64| {
+        let mut s = Scenario::default();
+        s.simulation.time_step_s = h_s;
+        s.simulation.revolutions = 0.2;
+        s.simulation.run_in_m = 0.2;
+        let layout = RunLayout::new(&s, 1.0);
+        let wheel = Wheel {
+            mass_kg: s.vehicle.wheel_mass_kg,
+            static_load_n: s.vehicle.static_load_n,
+        };
+        let path = TrackPath::new(
+            track,
+            basis,
+            layout.start_x_m - 0.1,
+            layout.window_end_x_m + 0.1,
+        );
+        let mut law = Dip {
+            depth_m: 0.3e-3,
+            gap_m: 0.0,
+        };
+        let h = modal_loop::simulate(&modal, &path, wheel, &layout, 0.0, &mut law, &mut |_| {})
+            .unwrap();
+        h.contact_force_n.iter().cloned().fold(0.0, f64::max)
+    };
+    let (coarse, fine) = (peak(2e-5), peak(1e-5));
+    let finer = peak(5e-6);
+    eprintln!("peak force: h = 20 us {coarse} N, 10 us {fine} N, 5 us {finer} N");
+    // The default step (10 us) must be converged: halving it moves the peak by < 0.5 %.
+    assert!(
+        (fine - finer).abs() < 5e-3 * finer,
+        "10 us -> 5 us: {fine} N -> {finer} N"
     );
 }
