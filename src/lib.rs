@@ -15,6 +15,7 @@
 //! their results atomically.
 
 pub mod app;
+pub mod geometry;
 pub mod output;
 pub mod scenario;
 

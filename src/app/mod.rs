@@ -1,4 +1,6 @@
 //! The commands of the `railimpact` binary: each reads a scenario, calls the physics and writes
 //! its outputs through [`crate::output`]. The CLI parsing itself lives in `main.rs`.
 
+pub mod flat_cmd;
+pub mod geometry_cmd;
 pub mod scenario_cmd;

@@ -70,6 +70,9 @@ pub struct WheelSurfaceConfig {
     pub flats: Vec<FlatConfig>,
     /// Random roughness added to the surface.
     pub roughness: RoughnessConfig,
+    /// Arc-length spacing in m at which the running line, the trajectory and the mattress
+    /// filter (the Hertz model's input) are sampled around the circumference.
+    pub line_spacing_m: f64,
 }
 
 /// The shipped synthetic measured-like flat (see `data/`).
@@ -81,11 +84,18 @@ impl Default for WheelSurfaceConfig {
             measured_map: BUILTIN_MAP.to_string(),
             flats: Vec::new(),
             roughness: RoughnessConfig::default(),
+            line_spacing_m: 0.25e-3,
         }
     }
 }
 
 impl WheelSurfaceConfig {
+    /// Number of samples of the running line around a circumference: the smallest count
+    /// whose even spacing is at most `line_spacing_m`.
+    pub fn line_samples(&self, circumference_m: f64) -> usize {
+        (circumference_m / self.line_spacing_m).ceil() as usize
+    }
+
     pub(crate) fn validate(&self, vehicle: &super::VehicleConfig) -> Validation {
         let circumference = 2.0 * std::f64::consts::PI * vehicle.wheel_radius_m;
         for (i, flat) in self.flats.iter().enumerate() {
@@ -114,6 +124,7 @@ impl WheelSurfaceConfig {
                 ));
             }
         }
+        super::within("wheel_surface.line_spacing_m", self.line_spacing_m, 1e-6, 1e-3)?;
         let r = &self.roughness;
         non_negative("wheel_surface.roughness.rms_m", r.rms_m)?;
         positive(

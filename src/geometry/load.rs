@@ -1,0 +1,129 @@
+//! Build the geometry from a [`Scenario`]: the one place where geometry reads the files a
+//! scenario names (a measured map, tabulated profiles), resolved against the scenario's
+//! directory; the shipped synthetic map is compiled into the binary.
+
+use super::flat::{Flat, FreshFlat, RoundedFlat};
+use super::measured::SurfaceMap;
+use super::profile::TransverseProfile;
+use super::profile_difference::ContactGeometry;
+use super::roughness::{RoughnessSpectrum, seeded_rng};
+use super::surface::WheelSurface;
+use super::GeometryError;
+use crate::scenario::{BUILTIN_MAP, FlatShape, Scenario};
+
+/// The shipped synthetic worn-flat map (`data/synthetic-worn-flat.csv`).
+pub const BUILTIN_MAP_CSV: &str = include_str!("../../data/synthetic-worn-flat.csv");
+
+/// Read the text of a file named by scenario key `key` (path relative to the scenario).
+fn read(scenario: &Scenario, key: &str, name: &str) -> Result<(String, String), GeometryError> {
+    let path = scenario.resolve_path(name);
+    let text = std::fs::read_to_string(&path).map_err(|source| GeometryError::Io {
+        key: key.to_string(),
+        path: path.clone(),
+        source,
+    })?;
+    Ok((text, path.display().to_string()))
+}
+
+/// The measured map the scenario names, if any.
+pub fn measured_map(scenario: &Scenario) -> Result<Option<SurfaceMap>, GeometryError> {
+    let name = scenario.wheel_surface.measured_map.trim();
+    let c = 2.0 * std::f64::consts::PI * scenario.vehicle.wheel_radius_m;
+    if name.is_empty() {
+        return Ok(None);
+    }
+    if name == BUILTIN_MAP {
+        return SurfaceMap::parse_csv(BUILTIN_MAP_CSV, BUILTIN_MAP, c).map(Some);
+    }
+    let (text, origin) = read(scenario, "wheel_surface.measured_map", name)?;
+    SurfaceMap::parse_csv(&text, &origin, c).map(Some)
+}
+
+/// The wheel surface of the scenario: measured map + flats + roughness.
+pub fn wheel_surface(scenario: &Scenario) -> Result<WheelSurface, GeometryError> {
+    let radius = scenario.vehicle.wheel_radius_m;
+    let mut surface = WheelSurface::smooth(radius)?;
+    let map = measured_map(scenario)?;
+    let rough_lines = match &map {
+        Some(m) => m.ys_m().to_vec(),
+        None => vec![scenario.profiles.running_line_y_m],
+    };
+    if let Some(m) = map {
+        surface = surface.with_map(m);
+    }
+    for f in &scenario.wheel_surface.flats {
+        let flat = match f.shape {
+            FlatShape::Fresh => Flat::Fresh(FreshFlat::new(f.length_m, radius, f.centre_arc_m)?),
+            FlatShape::Rounded => {
+                let depth = if f.depth_m > 0.0 {
+                    f.depth_m
+                } else {
+                    RoundedFlat::conventional_depth_m(f.length_m, radius)
+                };
+                Flat::Rounded(RoundedFlat::new(f.length_m, depth, radius, f.centre_arc_m)?)
+            }
+        };
+        surface = surface.with_flat(flat);
+    }
+    let r = &scenario.wheel_surface.roughness;
+    if r.rms_m > 0.0 {
+        let c = surface.circumference_m();
+        let step = (r.min_wavelength_m / 16.0).min(0.5e-3);
+        let n = ((c / step).ceil() as usize).next_multiple_of(2);
+        let spectrum = RoughnessSpectrum {
+            rms_m: r.rms_m,
+            min_wavelength_m: r.min_wavelength_m,
+            max_wavelength_m: r.max_wavelength_m,
+        };
+        let mut rng = seeded_rng(r.seed);
+        let mut columns = Vec::with_capacity(rough_lines.len());
+        for _ in &rough_lines {
+            columns.push(spectrum.realise(c, n, &mut rng)?);
+        }
+        let arcs: Vec<f64> = (0..n).map(|i| i as f64 * c / n as f64).collect();
+        let values = (0..n)
+            .flat_map(|i| columns.iter().map(move |col| col[i]))
+            .collect();
+        surface = surface.with_map(SurfaceMap::new(arcs, rough_lines, values, c)?);
+    }
+    Ok(surface)
+}
+
+/// A transverse profile named by `key`: `keyword` gives `builtin`, anything else is a CSV path.
+fn profile(
+    scenario: &Scenario,
+    key: &str,
+    name: &str,
+    keyword: &str,
+    builtin: TransverseProfile,
+) -> Result<TransverseProfile, GeometryError> {
+    if name.trim() == keyword {
+        return Ok(builtin);
+    }
+    let (text, origin) = read(scenario, key, name.trim())?;
+    TransverseProfile::parse_csv(&text, &origin)
+}
+
+impl ContactGeometry {
+    /// The contact geometry of a scenario: wheel surface, profiles, running line.
+    pub fn from_scenario(scenario: &Scenario) -> Result<Self, GeometryError> {
+        let p = &scenario.profiles;
+        let surface = wheel_surface(scenario)?;
+        let wheel = profile(
+            scenario,
+            "profiles.wheel_profile",
+            &p.wheel_profile,
+            "cylindrical",
+            TransverseProfile::Flat,
+        )?;
+        let rail = profile(
+            scenario,
+            "profiles.rail_profile",
+            &p.rail_profile,
+            "crown",
+            TransverseProfile::circle(p.rail_crown_radius_m)?,
+        )?;
+        let n = scenario.wheel_surface.line_samples(surface.circumference_m());
+        Self::new(surface, wheel, rail, p.running_line_y_m, n)
+    }
+}

@@ -1,0 +1,362 @@
+//! Measured wheel surface maps: radial deviation r(s, y) sampled on lines around the wheel.
+//!
+//! CSV format (README "Measured surface map"): lines starting with `#` are comments; the
+//! first other line is the header, `s_m,<y_1>,<y_2>,...`: a label for the arc-length column,
+//! then the transverse position in m of each measured line (strictly increasing, at least two
+//! lines); each following row holds the arc length s in m (strictly increasing, evenly spaced
+//! to within 1 % of the mean spacing, spanning at most the circumference) and the radial
+//! deviation in m on each line (positive = material standing out).
+//!
+//! Interpolation (bilinear, exact at the samples):
+//! - along s, linear between consecutive samples. A map that covers the whole circumference
+//!   (first-to-last span plus one spacing reaches 2 pi R to within 1 %) is periodic: between the
+//!   last sample and the first one plus 2 pi R it is linear too. A shorter map is zero (no
+//!   deviation) outside its span;
+//! - across y, linear between neighbouring lines; beyond the outermost lines the outermost
+//!   line's value is held constant.
+
+use super::GeometryError;
+
+/// Largest relative deviation of a sampling step from the mean step.
+pub const UNEVEN_TOLERANCE: f64 = 0.01;
+
+/// A surface map r(s, y) on measured lines (see the module documentation).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SurfaceMap {
+    arcs_m: Vec<f64>,
+    ys_m: Vec<f64>,
+    /// Row-major: `values[i_s * ys_m.len() + i_y]`, radial deviation in m.
+    values: Vec<f64>,
+    circumference_m: f64,
+    mean_step_m: f64,
+    periodic: bool,
+}
+
+/// Interpolation weights across y: `value = (1 - w) line[i0] + w line[i1]`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LineWeights {
+    i0: usize,
+    i1: usize,
+    w: f64,
+}
+
+/// A structural defect: the row index (or `None` for the header) and the message.
+type Defect = (Option<usize>, usize, String);
+
+fn check_lines(ys: &[f64]) -> Result<(), Defect> {
+    for (j, y) in ys.iter().enumerate() {
+        if !y.is_finite() {
+            return Err((None, j + 1, format!("line position {y} is not a finite number")));
+        }
+        if j > 0 && *y <= ys[j - 1] {
+            let what = if *y == ys[j - 1] { "duplicate" } else { "decreasing" };
+            return Err((
+                None,
+                j + 1,
+                format!(
+                    "{what} line position {y} m after {} m: positions must increase strictly",
+                    ys[j - 1]
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Check the arc positions; returns the mean step.
+fn check_arcs(arcs: &[f64], circumference_m: f64) -> Result<f64, Defect> {
+    if arcs.len() < 2 {
+        return Err((
+            None,
+            0,
+            format!("{} data row(s): at least two are needed", arcs.len()),
+        ));
+    }
+    for i in 1..arcs.len() {
+        if arcs[i] <= arcs[i - 1] {
+            let what = if arcs[i] == arcs[i - 1] { "duplicate" } else { "decreasing" };
+            return Err((
+                Some(i),
+                0,
+                format!(
+                    "{what} arc length {} m after {} m: arc lengths must increase strictly",
+                    arcs[i],
+                    arcs[i - 1]
+                ),
+            ));
+        }
+    }
+    let span = arcs[arcs.len() - 1] - arcs[0];
+    if span > circumference_m * (1.0 + 1e-9) {
+        return Err((
+            Some(arcs.len() - 1),
+            1,
+            format!(
+                "the map spans {span} m, longer than the wheel circumference {circumference_m} m"
+            ),
+        ));
+    }
+    let mean = span / (arcs.len() - 1) as f64;
+    for i in 1..arcs.len() {
+        let step = arcs[i] - arcs[i - 1];
+        if (step - mean).abs() > UNEVEN_TOLERANCE * mean {
+            return Err((
+                Some(i),
+                1,
+                format!(
+                    "uneven sampling: step {step} m differs from the mean step {mean} m by more \
+                     than {} %",
+                    UNEVEN_TOLERANCE * 100.0
+                ),
+            ));
+        }
+    }
+    Ok(mean)
+}
+
+impl SurfaceMap {
+    /// A map from arc positions `arcs_m`, line positions `ys_m` (at least one) and row-major
+    /// values, checked like a file (without line numbers in the errors).
+    pub fn new(
+        arcs_m: Vec<f64>,
+        ys_m: Vec<f64>,
+        values: Vec<f64>,
+        circumference_m: f64,
+    ) -> Result<Self, GeometryError> {
+        let defect = |(_, _, m): Defect| GeometryError::invalid("surface map", "given", m);
+        if ys_m.is_empty() {
+            return Err(GeometryError::invalid("surface map", "no lines", "at least one line"));
+        }
+        check_lines(&ys_m).map_err(defect)?;
+        let mean_step_m = check_arcs(&arcs_m, circumference_m).map_err(defect)?;
+        if values.len() != arcs_m.len() * ys_m.len() {
+            return Err(GeometryError::invalid(
+                "surface map values",
+                values.len(),
+                format!("{} x {} values", arcs_m.len(), ys_m.len()),
+            ));
+        }
+        if let Some(v) = values.iter().find(|v| !v.is_finite()) {
+            return Err(GeometryError::invalid("surface map value", v, "a finite number"));
+        }
+        Ok(Self::assemble(arcs_m, ys_m, values, circumference_m, mean_step_m))
+    }
+
+    fn assemble(
+        arcs_m: Vec<f64>,
+        ys_m: Vec<f64>,
+        values: Vec<f64>,
+        circumference_m: f64,
+        mean_step_m: f64,
+    ) -> Self {
+        let span = arcs_m[arcs_m.len() - 1] - arcs_m[0];
+        let periodic = circumference_m - span <= (1.0 + UNEVEN_TOLERANCE) * mean_step_m;
+        Self {
+            arcs_m,
+            ys_m,
+            values,
+            circumference_m,
+            mean_step_m,
+            periodic,
+        }
+    }
+
+    /// Parse the CSV format of the module documentation. `origin` names the source in errors;
+    /// `circumference_m` is the wheel's 2 pi R.
+    pub fn parse_csv(
+        text: &str,
+        origin: &str,
+        circumference_m: f64,
+    ) -> Result<Self, GeometryError> {
+        let err = |line: usize, col: usize, msg: String| GeometryError::format(origin, line, col, msg);
+        let mut rows = text
+            .lines()
+            .enumerate()
+            .map(|(i, l)| (i + 1, l.trim()))
+            .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
+        let Some((header_line, header)) = rows.next() else {
+            return Err(err(0, 0, "empty file: expected a header `s_m,<y_1>,<y_2>,...`".into()));
+        };
+        let cells: Vec<&str> = header.split(',').map(str::trim).collect();
+        let mut ys = Vec::with_capacity(cells.len().saturating_sub(1));
+        for (j, cell) in cells.iter().enumerate().skip(1) {
+            let y: f64 = cell.parse().map_err(|_| {
+                err(
+                    header_line,
+                    j + 1,
+                    format!("header `{cell}` is not a transverse position in m"),
+                )
+            })?;
+            ys.push(y);
+        }
+        if ys.len() < 2 {
+            return Err(err(
+                header_line,
+                0,
+                format!(
+                    "{} measured line(s) in the header: at least two are needed",
+                    ys.len()
+                ),
+            ));
+        }
+        check_lines(&ys).map_err(|(_, col, m)| err(header_line, col + 1, m))?;
+        let mut arcs = Vec::new();
+        let mut values = Vec::new();
+        let mut line_of_row = Vec::new();
+        for (line, row) in rows {
+            let cells: Vec<&str> = row.split(',').map(str::trim).collect();
+            if cells.len() != ys.len() + 1 {
+                return Err(err(
+                    line,
+                    0,
+                    format!("{} columns, expected {} as in the header", cells.len(), ys.len() + 1),
+                ));
+            }
+            for (j, cell) in cells.iter().enumerate() {
+                let v: f64 = cell
+                    .parse()
+                    .map_err(|_| err(line, j + 1, format!("`{cell}` is not a number")))?;
+                if !v.is_finite() {
+                    return Err(err(line, j + 1, format!("`{cell}` is not a finite number")));
+                }
+                if j == 0 {
+                    arcs.push(v);
+                } else {
+                    values.push(v);
+                }
+            }
+            line_of_row.push(line);
+        }
+        if arcs.is_empty() {
+            return Err(err(header_line, 0, "no data rows after the header".into()));
+        }
+        let mean = check_arcs(&arcs, circumference_m).map_err(|(row, col, m)| {
+            err(row.map_or(header_line, |r| line_of_row[r]), col, m)
+        })?;
+        Ok(Self::assemble(arcs, ys, values, circumference_m, mean))
+    }
+
+    /// The map in the CSV format, every value written with the shortest exact (round-trip)
+    /// decimal representation, preceded by `comments` as `#` lines.
+    pub fn to_csv(&self, comments: &[String]) -> String {
+        use std::fmt::Write;
+        let mut out = String::with_capacity(self.values.len() * 14);
+        for c in comments {
+            for l in c.lines() {
+                let _ = writeln!(out, "# {l}");
+            }
+        }
+        out.push_str("s_m");
+        for y in &self.ys_m {
+            let _ = write!(out, ",{y}");
+        }
+        out.push('\n');
+        for (i, s) in self.arcs_m.iter().enumerate() {
+            let _ = write!(out, "{s}");
+            for v in self.row(i) {
+                let _ = write!(out, ",{v}");
+            }
+            out.push('\n');
+        }
+        out
+    }
+
+    /// Arc positions of the samples in m.
+    pub fn arcs_m(&self) -> &[f64] {
+        &self.arcs_m
+    }
+
+    /// Transverse positions of the lines in m.
+    pub fn ys_m(&self) -> &[f64] {
+        &self.ys_m
+    }
+
+    /// Mean sampling step along the arc in m.
+    pub fn step_m(&self) -> f64 {
+        self.mean_step_m
+    }
+
+    /// Whether the map covers the whole circumference (and is interpolated periodically).
+    pub fn is_periodic(&self) -> bool {
+        self.periodic
+    }
+
+    /// The values of sample row `i` (one per line), in m.
+    pub fn row(&self, i: usize) -> &[f64] {
+        let n = self.ys_m.len();
+        &self.values[i * n..(i + 1) * n]
+    }
+
+    /// The samples of line `j` along the arc, in m.
+    pub fn line(&self, j: usize) -> Vec<f64> {
+        (0..self.arcs_m.len()).map(|i| self.row(i)[j]).collect()
+    }
+
+    /// Interpolation weights across the lines at transverse position `y_m` (linear between
+    /// lines, the outermost line held beyond them).
+    pub fn line_weights(&self, y_m: f64) -> LineWeights {
+        let ys = &self.ys_m;
+        let n = ys.len();
+        if n == 1 || y_m <= ys[0] {
+            return LineWeights { i0: 0, i1: 0, w: 0.0 };
+        }
+        if y_m >= ys[n - 1] {
+            return LineWeights { i0: n - 1, i1: n - 1, w: 0.0 };
+        }
+        let i = ys.partition_point(|&v| v <= y_m) - 1;
+        LineWeights {
+            i0: i,
+            i1: i + 1,
+            w: (y_m - ys[i]) / (ys[i + 1] - ys[i]),
+        }
+    }
+
+    fn at_row(&self, i: usize, lw: LineWeights) -> f64 {
+        let row = self.row(i);
+        if lw.w == 0.0 {
+            row[lw.i0]
+        } else {
+            (1.0 - lw.w) * row[lw.i0] + lw.w * row[lw.i1]
+        }
+    }
+
+    /// r(s, y) in m with precomputed line weights (see the module documentation).
+    pub fn value_with(&self, s_m: f64, lw: LineWeights) -> f64 {
+        let arcs = &self.arcs_m;
+        let n = arcs.len();
+        let s0 = arcs[0];
+        let s = if s_m >= s0 && s_m < s0 + self.circumference_m {
+            s_m
+        } else {
+            s0 + (s_m - s0).rem_euclid(self.circumference_m)
+        };
+        let last = arcs[n - 1];
+        if s > last {
+            if !self.periodic {
+                return 0.0;
+            }
+            let gap = s0 + self.circumference_m - last;
+            let w = if gap > 0.0 { ((s - last) / gap).min(1.0) } else { 0.0 };
+            return (1.0 - w) * self.at_row(n - 1, lw) + w * self.at_row(0, lw);
+        }
+        // Even sampling: the index guess is within one or two of the interval.
+        let mut i = (((s - s0) / self.mean_step_m) as usize).min(n - 2);
+        while i > 0 && arcs[i] > s {
+            i -= 1;
+        }
+        while i + 1 < n - 1 && arcs[i + 1] <= s {
+            i += 1;
+        }
+        let w = (s - arcs[i]) / (arcs[i + 1] - arcs[i]);
+        if w == 0.0 {
+            self.at_row(i, lw)
+        } else {
+            (1.0 - w) * self.at_row(i, lw) + w * self.at_row(i + 1, lw)
+        }
+    }
+
+    /// r(s, y) in m: bilinear interpolation (see the module documentation).
+    pub fn value_m(&self, s_m: f64, y_m: f64) -> f64 {
+        self.value_with(s_m, self.line_weights(y_m))
+    }
+}

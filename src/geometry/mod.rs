@@ -1,0 +1,115 @@
+//! Wheel and rail geometry (DESIGN.md section 6, paper section 5): everything between a
+//! description or a file of a wheel surface and the inputs of the two contact models.
+//!
+//! - [`surface`]: the wheel surface map r(s, y), radial deviation from the nominal circle
+//!   (positive = material standing out, a flat is negative), a sum of [`flat`]s, [`measured`]
+//!   maps and random [`roughness`];
+//! - [`profile`] and [`profile_difference`]: smooth transverse profiles and the undeformed gap
+//!   h(x, y) between wheel and rail in the contact plane (the non-Hertz model's input);
+//! - [`trajectory`] (curvature processing) and [`mattress`] (2D DPRS contact filter), chained by
+//!   [`hertz_input`] into the equivalent roughness the Hertz model needs;
+//! - [`synthetic`]: the measured-like worn flat shipped as the default wheel surface;
+//! - [`load`]: builds all of it from a [`crate::Scenario`] (the one place that reads the files a
+//!   scenario names).
+//!
+//! Coordinates: arc length s in m around the wheel, periodic over 2 pi R; transverse y in m,
+//! the map's own coordinate (the contact plane uses y - `profiles.running_line_y_m`).
+
+pub mod flat;
+pub mod hertz_input;
+pub mod line;
+pub mod load;
+pub mod mattress;
+pub mod measured;
+pub mod profile;
+pub mod profile_difference;
+pub mod roughness;
+pub mod surface;
+pub mod synthetic;
+pub mod trajectory;
+
+pub use flat::{Flat, FreshFlat, RoundedFlat};
+pub use hertz_input::{HertzInputs, hertz_input};
+pub use line::RoughnessLine;
+pub use mattress::MattressBed;
+pub use measured::SurfaceMap;
+pub use profile::TransverseProfile;
+pub use profile_difference::ContactGeometry;
+pub use surface::WheelSurface;
+
+use std::path::PathBuf;
+
+/// Why a geometry could not be built or processed.
+#[derive(Debug, thiserror::Error)]
+pub enum GeometryError {
+    /// A data file (surface map, profile table) is malformed at a given place.
+    #[error("{origin}: line {line}, column {column}: {message}")]
+    Format {
+        /// File name (or `builtin:...`).
+        origin: String,
+        /// 1-based line number in the file (0 = the file as a whole).
+        line: usize,
+        /// 1-based column number (0 = the whole line).
+        column: usize,
+        /// What is wrong and what was expected.
+        message: String,
+    },
+    /// A file named in the scenario could not be read.
+    #[error("cannot read {key} file {path}: {source}")]
+    Io {
+        /// Scenario key that named the file.
+        key: String,
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// A parameter is outside its admissible range.
+    #[error("{what} = {value}: expected {expected}")]
+    Invalid {
+        /// The parameter (a scenario key where there is one).
+        what: String,
+        /// The value found.
+        value: String,
+        /// What would have been accepted.
+        expected: String,
+    },
+    /// A numerical procedure failed (no convergence, non-finite result).
+    #[error("{procedure} failed: {cause}")]
+    Numerical {
+        /// Which computation.
+        procedure: String,
+        /// Why.
+        cause: String,
+    },
+}
+
+impl GeometryError {
+    /// A [`GeometryError::Invalid`].
+    pub fn invalid(what: &str, value: impl std::fmt::Display, expected: impl Into<String>) -> Self {
+        Self::Invalid {
+            what: what.to_string(),
+            value: value.to_string(),
+            expected: expected.into(),
+        }
+    }
+
+    /// A [`GeometryError::Format`].
+    pub fn format(origin: &str, line: usize, column: usize, message: impl Into<String>) -> Self {
+        Self::Format {
+            origin: origin.to_string(),
+            line,
+            column,
+            message: message.into(),
+        }
+    }
+}
+
+/// Refuse a parameter that is not finite and strictly positive.
+pub(crate) fn require_positive(what: &str, value: f64) -> Result<(), GeometryError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(GeometryError::invalid(what, value, "a finite value > 0"))
+    }
+}

@@ -1,0 +1,190 @@
+//! The undeformed profile difference h(x, y) between wheel and rail: the non-Hertz contact
+//! model's input (paper eq. 12; DESIGN.md 5–6).
+//!
+//! Contact-plane coordinates: x along the rail (rolling direction, same sign as travel), y
+//! across (the map's transverse coordinate minus `profiles.running_line_y_m`), origin at the
+//! nominal contact point below the wheel centre. h is the vertical gap with the wheel centre at
+//! its nominal height R above the rail top: the smooth nominal wheel touches the smooth rail at
+//! x = y = 0 with h(0, 0) = 0, a flat makes h > 0 under it, and with the wheel approach delta
+//! (= u_w - u_r, towards the rail positive) the interpenetration is delta - h(x, y).
+//!
+//! Wheel surface, exactly in polar form: the point at polar angle theta from the downward
+//! vertical (towards +x) lies at radius rho(theta, y) = R - p_wheel(y) + r(s_c + R theta, y),
+//! where s_c is the arc position of the wheel point at the nominal contact point (rolling
+//! without slip: s_c = s_ref + (x_w - x_ref)) and r the radial deviation of the map. Above the
+//! contact-plane abscissa x the surface point satisfies rho sin(theta) = x, solved by two
+//! fixed-point steps from theta = asin(x/R) (each step gains a factor ~ x r'/R, so the error
+//! is below 1e-12 m for flats); its height above the rail top is R - sqrt(rho^2 - x^2). This
+//! keeps the exact circle R - sqrt(R^2 - x^2) and measures r radially, as a map is measured;
+//! it differs from the simpler s = s_c + x, r taken vertically, by O(x^3/R^2) in s and
+//! O(x r'/R) in height. The rail: h gains p_rail(y) (the crown circle, exact).
+
+use super::flat::{Flat, FreshFlat, RoundedFlat};
+use super::line::RoughnessLine;
+use super::profile::TransverseProfile;
+use super::surface::WheelSurface;
+use super::GeometryError;
+
+/// Wheel surface plus transverse profiles: the geometry the contact models sample.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ContactGeometry {
+    surface: WheelSurface,
+    wheel_profile: TransverseProfile,
+    rail_profile: TransverseProfile,
+    running_line_y_m: f64,
+    flat_centre_arc_m: f64,
+}
+
+impl ContactGeometry {
+    /// Assemble from a wheel surface, the two profiles and the running line's transverse
+    /// position in map coordinates. `line_samples` is the sampling of the running line used
+    /// to locate the flat centre (see [`ContactGeometry::flat_centre_arc_m`]).
+    pub fn new(
+        surface: WheelSurface,
+        wheel_profile: TransverseProfile,
+        rail_profile: TransverseProfile,
+        running_line_y_m: f64,
+        line_samples: usize,
+    ) -> Result<Self, GeometryError> {
+        if !running_line_y_m.is_finite() {
+            return Err(GeometryError::invalid(
+                "profiles.running_line_y_m",
+                running_line_y_m,
+                "a finite position",
+            ));
+        }
+        for map in surface.maps() {
+            let ys = map.ys_m();
+            if ys.len() > 1 && !(ys[0] <= running_line_y_m && running_line_y_m <= ys[ys.len() - 1])
+            {
+                return Err(GeometryError::invalid(
+                    "profiles.running_line_y_m",
+                    running_line_y_m,
+                    format!(
+                        "a position inside the measured lines, [{}, {}] m",
+                        ys[0],
+                        ys[ys.len() - 1]
+                    ),
+                ));
+            }
+        }
+        let running = surface.line(running_line_y_m, line_samples.max(3));
+        let flat_centre_arc_m = running.argmin_m();
+        Ok(Self {
+            surface,
+            wheel_profile,
+            rail_profile,
+            running_line_y_m,
+            flat_centre_arc_m,
+        })
+    }
+
+    /// A cylindrical wheel with one theoretical flat on a crowned rail (no map): the
+    /// analytic test case of the contact models.
+    pub fn with_flat(radius_m: f64, flat: Flat, rail_crown_radius_m: f64) -> Result<Self, GeometryError> {
+        let surface = WheelSurface::smooth(radius_m)?.with_flat(flat);
+        let n = (surface.circumference_m() / 0.25e-3).ceil() as usize;
+        Self::new(
+            surface,
+            TransverseProfile::Flat,
+            TransverseProfile::circle(rail_crown_radius_m)?,
+            0.0,
+            n,
+        )
+    }
+
+    /// Shorthand: a fresh flat of chord `length_m` centred at `centre_arc_m`.
+    pub fn with_fresh_flat(
+        radius_m: f64,
+        length_m: f64,
+        centre_arc_m: f64,
+        rail_crown_radius_m: f64,
+    ) -> Result<Self, GeometryError> {
+        let flat = Flat::Fresh(FreshFlat::new(length_m, radius_m, centre_arc_m)?);
+        Self::with_flat(radius_m, flat, rail_crown_radius_m)
+    }
+
+    /// Shorthand: a rounded flat of arc length `length_m` and depth `depth_m`.
+    pub fn with_rounded_flat(
+        radius_m: f64,
+        length_m: f64,
+        depth_m: f64,
+        centre_arc_m: f64,
+        rail_crown_radius_m: f64,
+    ) -> Result<Self, GeometryError> {
+        let flat = Flat::Rounded(RoundedFlat::new(length_m, depth_m, radius_m, centre_arc_m)?);
+        Self::with_flat(radius_m, flat, rail_crown_radius_m)
+    }
+
+    /// The wheel surface.
+    pub fn surface(&self) -> &WheelSurface {
+        &self.surface
+    }
+
+    /// Nominal wheel radius R in m.
+    pub fn radius_m(&self) -> f64 {
+        self.surface.radius_m()
+    }
+
+    /// Circumference 2 pi R in m (the period of s).
+    pub fn circumference_m(&self) -> f64 {
+        self.surface.circumference_m()
+    }
+
+    /// Transverse position of the running line in map coordinates, in m.
+    pub fn running_line_y_m(&self) -> f64 {
+        self.running_line_y_m
+    }
+
+    /// Arc length s in m of the flat's centre: the deepest point of the running line
+    /// r(s, running_line_y) (its smallest sample, refined by a parabola through the three
+    /// samples around it). The interaction places s_c = this value when the wheel centre is at
+    /// `simulation.flat_impact_position_m`. For a smooth wheel it is the position of the
+    /// smallest roughness sample (0 with no roughness at all).
+    pub fn flat_centre_arc_m(&self) -> f64 {
+        self.flat_centre_arc_m
+    }
+
+    /// The running line r(s, running_line_y) at `n_samples` points around the circumference.
+    pub fn running_line(&self, n_samples: usize) -> RoughnessLine {
+        self.surface.line(self.running_line_y_m, n_samples)
+    }
+
+    /// Height of the wheel surface above the rail-top plane over contact-plane abscissa x,
+    /// with the weights of the map lines and the wheel profile at this y already evaluated.
+    #[inline]
+    fn wheel_height(&self, s_c: f64, x: f64, base_radius: f64, w: &[super::measured::LineWeights]) -> f64 {
+        let r = self.surface.radius_m();
+        let rho = |theta: f64| base_radius + self.surface.deviation_with(s_c + r * theta, w);
+        let rho0 = rho((x / r).asin());
+        let rho1 = rho((x / rho0).asin());
+        let rho2 = rho((x / rho1).asin());
+        // R - sqrt(rho^2 - x^2) = (R^2 - rho^2 + x^2) / (R + sqrt(rho^2 - x^2)), no cancellation.
+        let root = (rho2 * rho2 - x * x).sqrt();
+        ((r - rho2) * (r + rho2) + x * x) / (r + root)
+    }
+
+    /// h(x, y) in m with the wheel point at arc `s_c_m` at the nominal contact point.
+    pub fn h_m(&self, s_c_m: f64, x_m: f64, y_m: f64) -> f64 {
+        let y_map = self.running_line_y_m + y_m;
+        let w = self.surface.line_weights(y_map);
+        let base = self.radius_m() - self.wheel_profile.height_m(y_m);
+        self.wheel_height(s_c_m, x_m, base, &w) + self.rail_profile.height_m(y_m)
+    }
+
+    /// h on the grid `xs` x `ys` (contact-plane coordinates, m) into `out`, row-major:
+    /// `out[iy * xs.len() + ix] = h(xs[ix], ys[iy])`. Panics if `out` has the wrong length.
+    pub fn sample_grid(&self, s_c_m: f64, xs: &[f64], ys: &[f64], out: &mut [f64]) {
+        assert_eq!(out.len(), xs.len() * ys.len(), "grid output length");
+        for (iy, &y) in ys.iter().enumerate() {
+            let y_map = self.running_line_y_m + y;
+            let w = self.surface.line_weights(y_map);
+            let base = self.radius_m() - self.wheel_profile.height_m(y);
+            let rail = self.rail_profile.height_m(y);
+            let row = &mut out[iy * xs.len()..(iy + 1) * xs.len()];
+            for (o, &x) in row.iter_mut().zip(xs) {
+                *o = self.wheel_height(s_c_m, x, base, &w) + rail;
+            }
+        }
+    }
+}
