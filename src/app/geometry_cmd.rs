@@ -7,7 +7,6 @@ use crate::geometry::{ContactGeometry, HertzInputs, MattressBed, RoughnessLine};
 use crate::output::atomic::write_atomic;
 use crate::output::plot::{Axis, LineChart, Mark, Series};
 use anyhow::{Context, Result};
-use std::io::Write;
 use std::path::Path;
 
 /// Header of `geometry.csv` (all columns in m).

@@ -26,6 +26,15 @@ fn circle_drop(radius: f64, u: f64) -> f64 {
 
 /// The wheel-centre trajectory z_c over `line` for a rigid wheel of `radius_m` (module doc).
 pub fn trajectory(line: &RoughnessLine, radius_m: f64) -> Result<RoughnessLine, GeometryError> {
+    Ok(trajectory_with_contact(line, radius_m)?.0)
+}
+
+/// The trajectory and, at each sample x0, the offset x - x0 in m of the contact point (the
+/// maximiser; positive = ahead of the wheel centre, towards +s).
+pub fn trajectory_with_contact(
+    line: &RoughnessLine,
+    radius_m: f64,
+) -> Result<(RoughnessLine, Vec<f64>), GeometryError> {
     require_positive("wheel radius_m", radius_m)?;
     let ds = line.spacing_m();
     let values = line.values_m();
@@ -38,6 +47,7 @@ pub fn trajectory(line: &RoughnessLine, radius_m: f64) -> Result<RoughnessLine, 
         });
     }
     let mut out = Vec::with_capacity(values.len());
+    let mut contact = Vec::with_capacity(values.len());
     for i in 0..n {
         let r0 = values[i as usize];
         let lift = r_max - r0;
@@ -50,24 +60,31 @@ pub fn trajectory(line: &RoughnessLine, radius_m: f64) -> Result<RoughnessLine, 
         }
         let half = (radius_m * radius_m - (radius_m - lift) * (radius_m - lift)).sqrt();
         let k = ((half / ds).ceil() as isize).min(n / 2 - 1).max(1);
-        let mut best = r0;
+        let (mut best, mut at) = (r0, 0.0);
+        let mut consider = |v: f64, u: f64| {
+            if v > best {
+                best = v;
+                at = u;
+            }
+        };
         let mut prev_u = -(k as f64) * ds;
         let mut prev_r = line.sample(i - k);
-        best = best.max(prev_r - circle_drop(radius_m, prev_u));
+        consider(prev_r - circle_drop(radius_m, prev_u), prev_u);
         for j in (-k + 1)..=k {
             let u = j as f64 * ds;
             let r = line.sample(i + j);
-            best = best.max(r - circle_drop(radius_m, u));
+            consider(r - circle_drop(radius_m, u), u);
             let m = (r - prev_r) / ds;
             let u_star = m * radius_m / (1.0 + m * m).sqrt();
             if u_star > prev_u && u_star < u {
                 let r_star = prev_r + m * (u_star - prev_u);
-                best = best.max(r_star - circle_drop(radius_m, u_star));
+                consider(r_star - circle_drop(radius_m, u_star), u_star);
             }
             prev_u = u;
             prev_r = r;
         }
         out.push(best);
+        contact.push(at);
     }
-    Ok(line.with_values(out))
+    Ok((line.with_values(out), contact))
 }

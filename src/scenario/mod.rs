@@ -14,6 +14,7 @@ mod simulation;
 mod track;
 
 pub use contact::{ContactConfig, HertzInputConfig, NonHertzConfig, NonHertzSolverKind};
+pub use geometry::BUILTIN_MAP;
 pub use geometry::{FlatConfig, FlatShape, ProfilesConfig, RoughnessConfig, WheelSurfaceConfig};
 pub use simulation::{SignalConfig, SimulationConfig};
 pub use track::{EndCondition, MeshConfig, ModesConfig, RailConfig, SupportConfig, VehicleConfig};
