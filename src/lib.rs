@@ -16,6 +16,7 @@
 
 pub mod app;
 pub mod contact;
+pub mod geometry;
 pub mod interaction;
 pub mod output;
 pub mod scenario;
