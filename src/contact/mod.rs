@@ -1,12 +1,108 @@
-//! Wheel/rail normal contact (DESIGN.md section 5): the Hertz solution and (later in this
-//! module) the non-Hertzian influence-coefficient solvers on a potential contact area.
+//! Wheel/rail normal contact (DESIGN.md section 5; paper sections 3–4): the Hertz solution
+//! and the non-Hertzian influence-coefficient model on an adaptive potential contact area.
 //!
 //! Both bodies are linear elastic half-spaces; x runs along the rail (rolling direction),
-//! y across it, z into the bodies; the origin is the nominal contact point.
+//! y across it, z into the bodies; the origin is the nominal contact point. The non-Hertz
+//! model discretises the contact plane into a lattice of rectangular elements of uniform
+//! pressure centred at (i dx, j dy) and solves the discrete problem (paper eq. 13)
+//!
+//! ```text
+//! sum_j A_ij p_j = delta - h_i  where p_i > 0,   sum_j A_ij p_j >= delta - h_i  where p_i = 0,
+//! ```
+//!
+//! with Love's coefficients A_ij ([`influence`]), by one of two solvers for the same problem:
+//! the paper's active-set matrix inversion ([`active_set`]) or constrained conjugate
+//! gradients with FFT products ([`cg_fft`]), on a potential contact area found and grown by
+//! [`pca`].
 
+pub mod active_set;
+pub mod cg_fft;
 pub mod hertz;
+pub mod influence;
+pub mod pca;
 
 pub use hertz::{HertzContact, PrincipalRadii};
+pub use pca::{NonHertzSolver, SearchWindow};
+
+/// The undeformed profile difference between wheel and rail (paper eq. 12): the solver's
+/// geometric input.
+pub trait ProfileDifference {
+    /// Undeformed gap h(x, y) in m at a point of the contact plane (x along the rail, y across,
+    /// origin at the nominal contact point). Contact where approach - h > 0.
+    fn h_m(&self, x_m: f64, y_m: f64) -> f64;
+
+    /// h on the tensor grid xs × ys, row-major (index = iy * xs.len() + ix). Default: loops
+    /// [`ProfileDifference::h_m`].
+    fn sample_grid(&self, xs: &[f64], ys: &[f64], out: &mut [f64]) {
+        for (iy, &y) in ys.iter().enumerate() {
+            for (ix, &x) in xs.iter().enumerate() {
+                out[iy * xs.len() + ix] = self.h_m(x, y);
+            }
+        }
+    }
+}
+
+impl<F: Fn(f64, f64) -> f64> ProfileDifference for F {
+    fn h_m(&self, x_m: f64, y_m: f64) -> f64 {
+        self(x_m, y_m)
+    }
+}
+
+/// Pressure on the elements of a rectangular patch of the lattice.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PressureField {
+    /// x of the first column's element centres in m.
+    pub x0_m: f64,
+    /// y of the first row's element centres in m.
+    pub y0_m: f64,
+    /// Element length along x in m.
+    pub dx_m: f64,
+    /// Element width along y in m.
+    pub dy_m: f64,
+    /// Number of columns (along x).
+    pub nx: usize,
+    /// Number of rows (along y).
+    pub ny: usize,
+    /// Pressure in Pa, row-major: index iy * nx + ix.
+    pub pressure_pa: Vec<f64>,
+}
+
+/// Result of a non-Hertzian contact solve.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ContactSolution {
+    /// Total normal force sum p_i dx dy in N.
+    pub force_n: f64,
+    /// Approach (u_w - u_r) in m, in the frame of h.
+    pub approach_m: f64,
+    /// Contact area: number of loaded elements times dx dy, in m^2.
+    pub area_m2: f64,
+    /// Largest element pressure in Pa.
+    pub max_pressure_pa: f64,
+    /// Extent of the loaded elements (outer element edges) in m; all 0 without contact.
+    pub x_min_m: f64,
+    /// See `x_min_m`.
+    pub x_max_m: f64,
+    /// See `x_min_m`.
+    pub y_min_m: f64,
+    /// See `x_min_m`.
+    pub y_max_m: f64,
+    /// Number of elements in the (final) potential contact area.
+    pub elements: usize,
+    /// Solver iterations, summed over the PCA enlargements: CG iterations, or active-set
+    /// passes (one matrix factorisation each).
+    pub iterations: usize,
+    /// The pressure on the final PCA, when requested ([`NonHertzSolver::set_keep_pressure`]).
+    pub pressure: Option<PressureField>,
+}
+
+/// What the discrete problem prescribes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Load {
+    /// The approach delta in m (frame of h).
+    Approach(f64),
+    /// The total force in N.
+    Force(f64),
+}
 
 /// Why a contact problem could not be set up or solved.
 #[derive(Debug, thiserror::Error)]
@@ -20,6 +116,33 @@ pub enum ContactError {
         value: String,
         /// What would have been accepted.
         expected: String,
+    },
+    /// An iterative solver stopped before reaching its tolerance.
+    #[error(
+        "{solver} did not converge in {iterations} iterations: residual {residual:e} > tolerance {tolerance:e}"
+    )]
+    NoConvergence {
+        /// Which solver.
+        solver: &'static str,
+        /// Iterations done.
+        iterations: usize,
+        /// Last relative residual.
+        residual: f64,
+        /// Requested tolerance.
+        tolerance: f64,
+    },
+    /// A numerical failure (non-finite value, loss of positive definiteness, bad input data).
+    #[error("contact solver numerical failure: {0}")]
+    Numerical(String),
+    /// The potential contact area would exceed its element limit.
+    #[error(
+        "potential contact area of {elements} elements exceeds the limit {limit} (patch too large for the element size?)"
+    )]
+    PcaTooLarge {
+        /// Elements the grown PCA would need.
+        elements: usize,
+        /// The limit.
+        limit: usize,
     },
 }
 

@@ -46,6 +46,11 @@ pub struct NonHertzConfig {
     pub tolerance: f64,
     /// Iteration limit; reaching it is an error, never a silent result.
     pub max_iterations: usize,
+    /// Half length along the rail (x) in m of the window scanned for the minimum of the
+    /// profile difference when the solver starts cold.
+    pub search_half_length_m: f64,
+    /// Half width across the rail (y) in m of that window.
+    pub search_half_width_m: f64,
 }
 
 impl Default for NonHertzConfig {
@@ -56,6 +61,8 @@ impl Default for NonHertzConfig {
             solver: NonHertzSolverKind::Cg,
             tolerance: 1e-9,
             max_iterations: 1000,
+            search_half_length_m: 0.04,
+            search_half_width_m: 0.015,
         }
     }
 }
@@ -111,6 +118,18 @@ impl ContactConfig {
             5e-3,
         )?;
         within("contact.nonhertz.tolerance", n.tolerance, 1e-15, 1e-2)?;
+        within(
+            "contact.nonhertz.search_half_length_m",
+            n.search_half_length_m,
+            1e-4,
+            0.5,
+        )?;
+        within(
+            "contact.nonhertz.search_half_width_m",
+            n.search_half_width_m,
+            1e-4,
+            0.1,
+        )?;
         if n.max_iterations == 0 {
             return Err(ScenarioError::invalid(
                 "contact.nonhertz.max_iterations",

@@ -1,0 +1,409 @@
+//! The fast solver: constrained conjugate gradients (Polonsky & Keer 1999, Wear 231, 206–219;
+//! the same iteration as CONTACT's NormCG, Vollebregt 2014) with the influence-matrix product
+//! done by FFT.
+//!
+//! On a uniform grid the influence matrix is block-Toeplitz, A_ij = K(i - j), so u = A p is a
+//! linear convolution. Zero-padding p to a grid of at least (2 nx - 1) × (2 ny - 1) points
+//! (rounded up to an even length with prime factors 2, 3, 5) makes the circular convolution
+//! of the FFT equal to the linear one on the nx × ny patch: O(N log N) per product instead of
+//! O(N^2), and O(N) memory instead of a dense matrix.
+//!
+//! The iteration minimises the complementary energy (1/2) p'Ap - p'(delta - h) over p >= 0:
+//! conjugate directions restricted to the loaded set, negative pressures set to zero after
+//! each step, and elements with p = 0 and a negative gap re-admitted with p = -tau g (then the
+//! conjugacy is restarted). For a prescribed force the mean gap over the loaded set is
+//! removed from the gradient and from A t, and p is rescaled to the force after each step;
+//! the approach is then that mean gap.
+//!
+//! Convergence: the RMS gap residual over the loaded elements, relative to the largest
+//! interpenetration max(delta - h), below the tolerance, and no unloaded element
+//! penetrating by more than the tolerance times the same scale.
+
+use super::influence::InfluenceTable;
+use super::{ContactError, Load};
+use realfft::{ComplexToReal, RealFftPlanner, RealToComplex};
+use rustfft::num_complex::Complex;
+use rustfft::{Fft, FftPlanner};
+use std::sync::Arc;
+
+/// Smallest number >= n whose prime factors are only 2, 3 and 5.
+pub fn smooth_size(n: usize) -> usize {
+    let mut m = n.max(1);
+    loop {
+        let mut k = m;
+        for f in [2, 3, 5] {
+            while k.is_multiple_of(f) {
+                k /= f;
+            }
+        }
+        if k == 1 {
+            return m;
+        }
+        m += 1;
+    }
+}
+
+/// Smallest even number >= n whose prime factors are only 2, 3 and 5 (fast FFT lengths).
+pub fn smooth_even_size(n: usize) -> usize {
+    2 * smooth_size(n.div_ceil(2))
+}
+
+/// The influence-matrix product u = A p on an nx × ny grid by FFT convolution.
+pub struct FftInfluence {
+    nx: usize,
+    ny: usize,
+    px: usize,
+    py: usize,
+    /// Number of complex coefficients of a real FFT of length px: px/2 + 1.
+    kx_len: usize,
+    r2c: Arc<dyn RealToComplex<f64>>,
+    c2r: Arc<dyn ComplexToReal<f64>>,
+    fwd: Arc<dyn Fft<f64>>,
+    inv: Arc<dyn Fft<f64>>,
+    /// Spectrum of the kernel, scaled by 1/(px py), layout kx * py + ky.
+    kernel_hat: Vec<Complex<f64>>,
+    spec: Vec<Complex<f64>>,
+    row_real: Vec<f64>,
+    row_spec: Vec<Complex<f64>>,
+    scratch_real: Vec<Complex<f64>>,
+    scratch_y: Vec<Complex<f64>>,
+    /// The diagonal coefficient A_ii in m/Pa.
+    self_m_per_pa: f64,
+}
+
+impl FftInfluence {
+    /// Plans and kernel spectrum for the grid of `table` (nx × ny).
+    pub fn new(table: &InfluenceTable) -> Self {
+        let (nx, ny) = table.size();
+        let px = smooth_even_size(2 * nx - 1);
+        let py = smooth_even_size(2 * ny - 1);
+        let mut rp = RealFftPlanner::<f64>::new();
+        let r2c = rp.plan_fft_forward(px);
+        let c2r = rp.plan_fft_inverse(px);
+        let mut cp = FftPlanner::<f64>::new();
+        let fwd = cp.plan_fft_forward(py);
+        let inv = cp.plan_fft_inverse(py);
+        let kx_len = px / 2 + 1;
+        let scratch_real =
+            vec![Complex::default(); r2c.get_scratch_len().max(c2r.get_scratch_len())];
+        let scratch_y = vec![
+            Complex::default();
+            fwd.get_inplace_scratch_len()
+                .max(inv.get_inplace_scratch_len())
+        ];
+        let mut op = Self {
+            nx,
+            ny,
+            px,
+            py,
+            kx_len,
+            r2c,
+            c2r,
+            fwd,
+            inv,
+            kernel_hat: Vec::new(),
+            spec: vec![Complex::default(); kx_len * py],
+            row_real: vec![0.0; px],
+            row_spec: vec![Complex::default(); kx_len],
+            scratch_real,
+            scratch_y,
+            self_m_per_pa: table.coefficient(0, 0),
+        };
+        // Circulant kernel: offset d stored at index d mod p (negative offsets wrap).
+        let mut kernel = vec![0.0; px * py];
+        for dj in -(ny as isize - 1)..(ny as isize) {
+            let row = dj.rem_euclid(py as isize) as usize;
+            for di in -(nx as isize - 1)..(nx as isize) {
+                let col = di.rem_euclid(px as isize) as usize;
+                kernel[row * px + col] = table.coefficient(di, dj);
+            }
+        }
+        op.forward(&kernel, px, py);
+        let norm = 1.0 / (px * py) as f64;
+        op.kernel_hat = op.spec.iter().map(|c| c * norm).collect();
+        op
+    }
+
+    /// Grid size (nx, ny).
+    pub fn size(&self) -> (usize, usize) {
+        (self.nx, self.ny)
+    }
+
+    /// Padded FFT grid size (px, py).
+    pub fn padded_size(&self) -> (usize, usize) {
+        (self.px, self.py)
+    }
+
+    /// The diagonal influence coefficient A_ii in m/Pa.
+    pub fn self_coefficient_m_per_pa(&self) -> f64 {
+        self.self_m_per_pa
+    }
+
+    /// 2-D forward FFT of a row-major src_nx × src_ny array, zero-padded to px × py, into
+    /// `spec` (layout kx * py + ky).
+    fn forward(&mut self, src: &[f64], src_nx: usize, src_ny: usize) {
+        let py = self.py;
+        for iy in 0..src_ny {
+            self.row_real[..src_nx].copy_from_slice(&src[iy * src_nx..(iy + 1) * src_nx]);
+            self.row_real[src_nx..].fill(0.0);
+            // Lengths match the plan by construction: the call cannot fail.
+            let _ = self.r2c.process_with_scratch(
+                &mut self.row_real,
+                &mut self.row_spec,
+                &mut self.scratch_real,
+            );
+            for (kx, c) in self.row_spec.iter().enumerate() {
+                self.spec[kx * py + iy] = *c;
+            }
+        }
+        for kx in 0..self.kx_len {
+            self.spec[kx * py + src_ny..(kx + 1) * py].fill(Complex::default());
+        }
+        self.fwd
+            .process_with_scratch(&mut self.spec, &mut self.scratch_y);
+    }
+
+    /// u = A p: the combined normal displacement in m at the element centres for element
+    /// pressures p in Pa (both row-major nx × ny).
+    pub fn apply(&mut self, p: &[f64], u: &mut [f64]) {
+        let (nx, ny, py) = (self.nx, self.ny, self.py);
+        self.forward(p, nx, ny);
+        for (s, k) in self.spec.iter_mut().zip(&self.kernel_hat) {
+            *s *= k;
+        }
+        self.inv
+            .process_with_scratch(&mut self.spec, &mut self.scratch_y);
+        let last = self.kx_len - 1;
+        for iy in 0..ny {
+            for (kx, c) in self.row_spec.iter_mut().enumerate() {
+                *c = self.spec[kx * py + iy];
+            }
+            // The product of two real signals' spectra: DC and Nyquist are real up to rounding.
+            self.row_spec[0].im = 0.0;
+            self.row_spec[last].im = 0.0;
+            let _ = self.c2r.process_with_scratch(
+                &mut self.row_spec,
+                &mut self.row_real,
+                &mut self.scratch_real,
+            );
+            u[iy * nx..(iy + 1) * nx].copy_from_slice(&self.row_real[..nx]);
+        }
+    }
+}
+
+/// Settings of an iterative contact solve.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct IterativeSettings {
+    /// Relative tolerance (see the module documentation).
+    pub tolerance: f64,
+    /// Iteration limit; reaching it is an error.
+    pub max_iterations: usize,
+}
+
+/// Outcome of a grid solve: the pressure is left in the caller's slice.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GridOutcome {
+    /// Approach delta in m (given, or the computed one for a prescribed force).
+    pub approach_m: f64,
+    /// Iterations done.
+    pub iterations: usize,
+}
+
+/// Solve the discrete contact problem on the grid of `op` for the profile difference `h`
+/// (m, row-major) and the load, by constrained CG. `pressure` (Pa) holds the starting guess
+/// (all zero: a cold start) and receives the solution. For `Load::Force` the force is
+/// F = sum p * element_area_m2.
+pub fn solve_cg(
+    op: &mut FftInfluence,
+    h: &[f64],
+    load: Load,
+    element_area_m2: f64,
+    settings: IterativeSettings,
+    pressure: &mut [f64],
+) -> Result<GridOutcome, ContactError> {
+    let n = h.len();
+    let (mut u, mut g, mut t, mut r) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let h_min = h.iter().copied().fold(f64::INFINITY, f64::min);
+    let target_sum = match load {
+        Load::Force(f) => Some(f / element_area_m2),
+        Load::Approach(_) => None,
+    };
+    let cold = pressure.iter().all(|&p| p <= 0.0);
+    match load {
+        Load::Approach(delta) => {
+            if cold {
+                // Interpenetration shape, scaled to minimise the energy along it.
+                for (p, &hi) in pressure.iter_mut().zip(h) {
+                    *p = (delta - hi).max(0.0);
+                }
+                op.apply(pressure, &mut u);
+                let num: f64 = pressure.iter().zip(h).map(|(p, hi)| p * (delta - hi)).sum();
+                let den: f64 = pressure.iter().zip(&u).map(|(p, ui)| p * ui).sum();
+                if den > 0.0 {
+                    pressure.iter_mut().for_each(|p| *p *= num / den);
+                }
+            }
+        }
+        Load::Force(_) => {
+            let s = target_sum.unwrap_or(0.0);
+            if cold {
+                pressure.fill(s / n as f64);
+            } else {
+                let sum: f64 = pressure.iter().sum();
+                pressure.iter_mut().for_each(|p| *p *= s / sum);
+            }
+        }
+    }
+    let mut g_old = 1.0;
+    let mut restart = true;
+    let mut iterations = 0;
+    loop {
+        op.apply(pressure, &mut u);
+        let mut n_c = 0usize;
+        let mut mean = 0.0;
+        for i in 0..n {
+            g[i] = u[i] + h[i];
+            if pressure[i] > 0.0 {
+                n_c += 1;
+                mean += g[i];
+            }
+        }
+        if n_c == 0 {
+            return Err(ContactError::Numerical(
+                "CG lost every loaded element (no contact left)".to_string(),
+            ));
+        }
+        mean /= n_c as f64;
+        let delta = match load {
+            Load::Approach(d) => d,
+            Load::Force(_) => mean,
+        };
+        g.iter_mut().for_each(|gi| *gi -= delta);
+        let scale = (delta - h_min).max(f64::MIN_POSITIVE);
+        let mut big_g = 0.0;
+        let mut violation = false;
+        for i in 0..n {
+            if pressure[i] > 0.0 {
+                big_g += g[i] * g[i];
+            } else if g[i] < -settings.tolerance * scale {
+                violation = true;
+            }
+        }
+        if !big_g.is_finite() {
+            return Err(ContactError::Numerical(format!(
+                "non-finite gap residual after {iterations} CG iterations"
+            )));
+        }
+        let residual = (big_g / n_c as f64).sqrt() / scale;
+        if residual <= settings.tolerance && !violation {
+            return Ok(GridOutcome {
+                approach_m: delta,
+                iterations,
+            });
+        }
+        if iterations >= settings.max_iterations {
+            return Err(ContactError::NoConvergence {
+                solver: "CG-FFT contact solver",
+                iterations,
+                residual,
+                tolerance: settings.tolerance,
+            });
+        }
+        iterations += 1;
+        let beta = if restart { 0.0 } else { big_g / g_old };
+        for i in 0..n {
+            t[i] = if pressure[i] > 0.0 {
+                g[i] + beta * t[i]
+            } else {
+                0.0
+            };
+        }
+        g_old = big_g;
+        op.apply(&t, &mut r);
+        if target_sum.is_some() {
+            let r_mean: f64 = (0..n)
+                .filter(|&i| pressure[i] > 0.0)
+                .map(|i| r[i])
+                .sum::<f64>()
+                / n_c as f64;
+            r.iter_mut().for_each(|ri| *ri -= r_mean);
+        }
+        let (mut num, mut den) = (0.0, 0.0);
+        for i in 0..n {
+            if pressure[i] > 0.0 {
+                num += g[i] * t[i];
+                den += r[i] * t[i];
+            }
+        }
+        if !(den > 0.0 && den.is_finite()) {
+            return Err(ContactError::Numerical(format!(
+                "CG step has non-positive curvature t'At = {den:e} (influence matrix not positive definite?)"
+            )));
+        }
+        let tau = num / den;
+        restart = false;
+        for i in 0..n {
+            if pressure[i] > 0.0 {
+                pressure[i] = (pressure[i] - tau * t[i]).max(0.0);
+            } else if g[i] < 0.0 {
+                pressure[i] = -tau * g[i];
+                restart = true;
+            }
+        }
+        if let Some(s) = target_sum {
+            let sum: f64 = pressure.iter().sum();
+            if sum.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
+                return Err(ContactError::Numerical(
+                    "CG pressure vanished under a prescribed force".to_string(),
+                ));
+            }
+            pressure.iter_mut().for_each(|p| *p *= s / sum);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The FFT product equals the direct sum sum_j K(i - j) p_j (1e-12 relative to the
+    /// largest displacement: FFT rounding), on grids whose padded sizes are and are not
+    /// powers of two.
+    #[test]
+    fn fft_product_equals_direct_sum() {
+        for (nx, ny) in [(7, 5), (16, 9), (1, 4)] {
+            let table = InfluenceTable::new(nx, ny, 0.5e-3, 0.4e-3, 1.15e11);
+            let mut op = FftInfluence::new(&table);
+            let p: Vec<f64> = (0..nx * ny)
+                .map(|k| 1e8 * (1.0 + ((k * 7919) % 13) as f64))
+                .collect();
+            let mut u = vec![0.0; nx * ny];
+            op.apply(&p, &mut u);
+            let mut direct = vec![0.0; nx * ny];
+            for iy in 0..ny {
+                for ix in 0..nx {
+                    for jy in 0..ny {
+                        for jx in 0..nx {
+                            direct[iy * nx + ix] += table
+                                .coefficient(ix as isize - jx as isize, iy as isize - jy as isize)
+                                * p[jy * nx + jx];
+                        }
+                    }
+                }
+            }
+            let umax = direct.iter().copied().fold(0.0, f64::max);
+            for (a, b) in u.iter().zip(&direct) {
+                assert!((a - b).abs() < 1e-12 * umax, "{nx}x{ny}: {a} vs {b}");
+            }
+        }
+    }
+
+    #[test]
+    fn smooth_sizes() {
+        assert_eq!(smooth_even_size(1), 2);
+        assert_eq!(smooth_even_size(13), 16);
+        assert_eq!(smooth_even_size(31), 32);
+        assert_eq!(smooth_even_size(33), 36);
+        assert_eq!(smooth_even_size(99), 100);
+    }
+}

@@ -1,0 +1,202 @@
+//! Love's influence coefficients (Love 1929; Johnson, Contact Mechanics, eq. 3.25): the normal
+//! surface displacement of elastic half-spaces under a uniform pressure on a rectangle.
+//!
+//! For a uniform pressure p on the rectangle |xi| <= a, |eta| <= b, the combined normal
+//! displacement of the two bodies at (x, y) is
+//!
+//! ```text
+//! u(x, y) = p / (pi E*) * integral over the rectangle of dxi deta / sqrt((x-xi)^2 + (y-eta)^2)
+//!         = p / (pi E*) * [ F(x+a, y+b) - F(x+a, y-b) - F(x-a, y+b) + F(x-a, y-b) ],
+//! F(X, Y) = X asinh(Y/|X|) + Y asinh(X/|Y|),
+//! ```
+//!
+//! with 1/E* = (1 - nu1^2)/E1 + (1 - nu2^2)/E2 (two equal steels: twice one body's
+//! (1 - nu^2)/E). F differs from Johnson's logarithmic form X ln(Y + r) + Y ln(X + r) only by
+//! functions of X alone and of Y alone, which cancel in the four-corner sum; the asinh form
+//! has no cancellation when X or Y is negative and is exactly 0 on X = 0 or Y = 0.
+
+/// The four-corner primitive F(X, Y) = X asinh(Y/|X|) + Y asinh(X/|Y|) of 1/r.
+fn corner(x: f64, y: f64) -> f64 {
+    let mut f = 0.0;
+    if x != 0.0 {
+        f += x * (y / x.abs()).asinh();
+    }
+    if y != 0.0 {
+        f += y * (x / y.abs()).asinh();
+    }
+    f
+}
+
+/// Integral of 1/r over the rectangle |xi| <= half_x, |eta| <= half_y seen from (x, y), in m:
+/// the geometric part of Love's solution (the displacement per unit pressure times pi E*).
+pub fn rectangle_integral_m(x_m: f64, y_m: f64, half_x_m: f64, half_y_m: f64) -> f64 {
+    corner(x_m + half_x_m, y_m + half_y_m)
+        - corner(x_m + half_x_m, y_m - half_y_m)
+        - corner(x_m - half_x_m, y_m + half_y_m)
+        + corner(x_m - half_x_m, y_m - half_y_m)
+}
+
+/// Influence coefficients of a uniform grid of rectangular elements (dx along x, dy along y):
+/// `coefficient(di, dj)` is the combined normal displacement in m at the centre of element
+/// (i + di, j + dj) per Pa of uniform pressure on element (i, j), Love's formula divided by
+/// pi E*. Tabulated for |di| < nx, |dj| < ny.
+#[derive(Debug, Clone)]
+pub struct InfluenceTable {
+    nx: usize,
+    ny: usize,
+    /// Coefficients for di, dj >= 0 (the kernel is even in both), index dj * nx + di, in m/Pa.
+    values_m_per_pa: Vec<f64>,
+}
+
+impl InfluenceTable {
+    /// Table for an nx × ny grid with element sizes dx × dy (m) and contact modulus E* (Pa).
+    pub fn new(nx: usize, ny: usize, dx_m: f64, dy_m: f64, contact_modulus_pa: f64) -> Self {
+        let factor = 1.0 / (std::f64::consts::PI * contact_modulus_pa);
+        let mut values_m_per_pa = Vec::with_capacity(nx * ny);
+        for dj in 0..ny {
+            for di in 0..nx {
+                let x = di as f64 * dx_m;
+                let y = dj as f64 * dy_m;
+                values_m_per_pa.push(factor * rectangle_integral_m(x, y, 0.5 * dx_m, 0.5 * dy_m));
+            }
+        }
+        Self {
+            nx,
+            ny,
+            values_m_per_pa,
+        }
+    }
+
+    /// Grid size (nx, ny) the table covers.
+    pub fn size(&self) -> (usize, usize) {
+        (self.nx, self.ny)
+    }
+
+    /// Displacement in m per Pa at offset (di, dj) elements; |di| < nx, |dj| < ny.
+    pub fn coefficient(&self, di: isize, dj: isize) -> f64 {
+        self.values_m_per_pa[dj.unsigned_abs() * self.nx + di.unsigned_abs()]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Composite Gauss–Legendre rule (5 points per panel) on [lo, hi].
+    fn gauss(lo: f64, hi: f64, panels: usize, f: &dyn Fn(f64) -> f64) -> f64 {
+        const X: [f64; 5] = [
+            0.0,
+            -0.538_469_310_105_683,
+            0.538_469_310_105_683,
+            -0.906_179_845_938_664,
+            0.906_179_845_938_664,
+        ];
+        const W: [f64; 5] = [
+            0.568_888_888_888_889,
+            0.478_628_670_499_366,
+            0.478_628_670_499_366,
+            0.236_926_885_056_189,
+            0.236_926_885_056_189,
+        ];
+        let h = (hi - lo) / panels as f64;
+        let mut s = 0.0;
+        for k in 0..panels {
+            let c = lo + (k as f64 + 0.5) * h;
+            for (x, w) in X.iter().zip(W) {
+                s += w * f(c + 0.5 * h * x);
+            }
+        }
+        0.5 * h * s
+    }
+
+    /// Integral of 1/r over a rectangle [0, X] × [0, Y] with the singular point at its
+    /// origin corner, in polar coordinates: the radial integral is exact, and with u = tan t
+    /// the angular ones become int_0^(Y/X) X / sqrt(1 + u^2) du + int_0^(X/Y) Y / sqrt(1 + u^2) du,
+    /// smooth 1-D integrals.
+    fn corner_rectangle(x: f64, y: f64) -> f64 {
+        if x == 0.0 || y == 0.0 {
+            return 0.0;
+        }
+        let f = |u: f64| 1.0 / (1.0 + u * u).sqrt();
+        x * gauss(0.0, y / x, 400, &f) + y * gauss(0.0, x / y, 400, &f)
+    }
+
+    /// The same integral by direct quadrature, independent of the closed form: for a point
+    /// inside or on the edge of the element the rectangle is split at the point into four corner rectangles
+    /// (polar quadrature); for a point outside, plain 2-D composite Gauss (smooth integrand).
+    fn numerical(x: f64, y: f64, a: f64, b: f64) -> f64 {
+        if x.abs() <= a && y.abs() <= b {
+            corner_rectangle(a - x, b - y)
+                + corner_rectangle(a + x, b - y)
+                + corner_rectangle(a - x, b + y)
+                + corner_rectangle(a + x, b + y)
+        } else {
+            gauss(-a, a, 40, &|xi| {
+                gauss(-b, b, 40, &|eta| {
+                    1.0 / ((x - xi).powi(2) + (y - eta).powi(2)).sqrt()
+                })
+            })
+        }
+    }
+
+    /// Centre of a square element of side 2a: 8 a ln(1 + sqrt 2) exactly (Johnson eq. 3.25
+    /// at the origin); and the table applies the material factor 1/(pi E*) with E* of two
+    /// equal steels, E / (2 (1 - nu^2)). Tolerance: rounding only.
+    #[test]
+    fn square_centre_value_is_exact() {
+        let a = 0.25e-3;
+        let exact = 8.0 * a * (1.0 + 2f64.sqrt()).ln();
+        let v = rectangle_integral_m(0.0, 0.0, a, a);
+        assert!((v - exact).abs() < 1e-15 * exact, "{v} vs {exact}");
+        let e_star = 210.0e9 / (2.0 * (1.0 - 0.09));
+        let table = InfluenceTable::new(3, 3, 2.0 * a, 2.0 * a, e_star);
+        let c = table.coefficient(0, 0);
+        let expected = exact * 2.0 * (1.0 - 0.09) / (std::f64::consts::PI * 210.0e9);
+        assert!((c - expected).abs() < 1e-14 * expected);
+    }
+
+    /// Off-centre points inside, on the edge of and outside a rectangular element, against the
+    /// independent quadrature: 1e-9 relative (the quadratures converge to about 1e-12 with 40
+    /// panels of 5 points; at 0.6 element sizes away the 2-D rule's integrand is smooth).
+    #[test]
+    fn off_centre_values_match_numerical_integration() {
+        let (a, b) = (0.4e-3, 0.25e-3);
+        let points = [
+            (0.1e-3, 0.05e-3),
+            (-0.3e-3, 0.2e-3),
+            (0.39e-3, -0.24e-3),
+            (0.4e-3, 0.0),
+            (1.0e-3, 0.3e-3),
+            (-2.5e-3, -4.0e-3),
+            (0.0, 0.9e-3),
+            (30.0e-3, 1.0e-3),
+        ];
+        for (x, y) in points {
+            let closed = rectangle_integral_m(x, y, a, b);
+            let quad = numerical(x, y, a, b);
+            assert!(
+                (closed - quad).abs() < 1e-9 * quad,
+                "({x}, {y}): {closed} vs {quad}"
+            );
+        }
+        // Far field: a point load 4ab / r (the Boussinesq limit), to O((size / r)^2).
+        let r = 0.1;
+        let far = rectangle_integral_m(r, 0.0, a, b);
+        assert!((far - 4.0 * a * b / r).abs() < 1e-4 * far);
+    }
+
+    /// The table is even in both offsets and matches the formula at the element centres.
+    #[test]
+    fn table_is_symmetric() {
+        let t = InfluenceTable::new(4, 3, 0.5e-3, 0.3e-3, 1.0e11);
+        for (di, dj) in [(1, 2), (3, 0), (2, 1)] {
+            let v = t.coefficient(di, dj);
+            assert_eq!(v, t.coefficient(-di, dj));
+            assert_eq!(v, t.coefficient(di, -dj));
+            let direct =
+                rectangle_integral_m(di as f64 * 0.5e-3, dj as f64 * 0.3e-3, 0.25e-3, 0.15e-3)
+                    / (std::f64::consts::PI * 1.0e11);
+            assert!((v - direct).abs() < 1e-15 * direct);
+        }
+    }
+}

@@ -1,0 +1,710 @@
+//! The adaptive potential contact area (PCA) and the non-Hertz solver driver (paper Fig. 3).
+//!
+//! Elements lie on a fixed lattice of the contact plane, centres at (i dx, j dy) for integer
+//! i, j, so that a PCA is a rectangle of lattice indices and the pressure of one solve can
+//! warm-start the next even when the patch moves (the rotating flat).
+//!
+//! Finding the PCA for an approach delta (for a prescribed force, for the current estimate
+//! of delta):
+//! 1. Start box: the previous solve's PCA (warm), or a cold scan of h on a coarse lattice
+//!    (stride about 1 mm) over the search window (default |x| <= 40 mm, |y| <= 15 mm): the
+//!    box of all coarse points with h < delta, widened by one stride, or, when none, the fine
+//!    lattice minimum of h around the coarse minimum. If even that minimum has h >= delta
+//!    the force is zero. A warm box with no interpenetration also triggers the cold scan.
+//! 2. Grow each side on which a boundary element still interpenetrates (h < delta), by
+//!    max(2, extent/4) elements, until none does; then shrink to the bounding box of the
+//!    interpenetration region plus a margin of 2 elements. Sizes are rounded up to numbers
+//!    with prime factors 2, 3, 5 (so the doubled FFT grid is exact and few distinct FFT
+//!    plans are cached).
+//! 3. Solve on the box. The contact area lies inside the interpenetration region (positive
+//!    pressure makes u > 0, so p > 0 needs h = delta - u < delta), so the pressure vanishes
+//!    on the box boundary; this is checked (paper Fig. 3), and the box is enlarged if not.
+//!    For a prescribed force the solved approach is compared with the estimate the box was
+//!    built for; if larger, the box is rebuilt for it and the solve repeated (warm).
+//!
+//! Limitation: islands of interpenetration outside the search window, or (on a warm step)
+//! separated from the previous box by a region with h >= delta in every direction, are not
+//! seen. For the convex profile differences of smooth wheels and fresh flats (the maximum of
+//! convex functions) the interpenetration region is convex and this cannot happen.
+
+use super::active_set::solve_active_set;
+use super::cg_fft::{FftInfluence, GridOutcome, IterativeSettings, smooth_size, solve_cg};
+use super::influence::InfluenceTable;
+use super::{
+    ContactError, ContactSolution, Load, Material, PressureField, ProfileDifference,
+    contact_modulus_pa, scenario_materials,
+};
+use crate::scenario::NonHertzSolverKind;
+use std::collections::HashMap;
+
+/// Where the cold scan looks for the minimum of h: |x| <= half_length, |y| <= half_width.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SearchWindow {
+    /// Half length along x in m.
+    pub half_length_m: f64,
+    /// Half width along y in m.
+    pub half_width_m: f64,
+}
+
+/// A rectangle of lattice indices: columns i0..i0+nx, rows j0..j0+ny.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct LatticeBox {
+    i0: i64,
+    j0: i64,
+    nx: usize,
+    ny: usize,
+}
+
+impl LatticeBox {
+    fn elements(&self) -> usize {
+        self.nx * self.ny
+    }
+}
+
+/// The previous solve's PCA and pressure (the warm start).
+#[derive(Debug, Clone)]
+struct WarmState {
+    pca: LatticeBox,
+    pressure: Vec<f64>,
+    approach_m: f64,
+}
+
+/// Number of FFT operators kept (one per PCA size).
+const OPERATOR_CACHE: usize = 24;
+/// Margin of elements kept around the interpenetration region.
+const MARGIN: i64 = 2;
+/// Enlargement rounds before giving up.
+const MAX_ROUNDS: usize = 60;
+
+/// Non-Hertzian contact solver (paper section 4): influence coefficients on an adaptive PCA,
+/// active-set or CG-FFT solver, warm-started from its previous solution.
+pub struct NonHertzSolver {
+    dx_m: f64,
+    dy_m: f64,
+    contact_modulus_pa: f64,
+    kind: NonHertzSolverKind,
+    settings: IterativeSettings,
+    window: SearchWindow,
+    max_elements: usize,
+    keep_pressure: bool,
+    warm: Option<WarmState>,
+    operators: HashMap<(usize, usize), FftInfluence>,
+    h: Vec<f64>,
+    xs: Vec<f64>,
+    ys: Vec<f64>,
+}
+
+impl NonHertzSolver {
+    /// A solver with elements dx × dy (m) for a wheel and a rail material.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        dx_m: f64,
+        dy_m: f64,
+        wheel: &Material,
+        rail: &Material,
+        kind: NonHertzSolverKind,
+        settings: IterativeSettings,
+        window: SearchWindow,
+    ) -> Result<Self, ContactError> {
+        for (name, v) in [
+            ("element_length_m", dx_m),
+            ("element_width_m", dy_m),
+            ("search half_length_m", window.half_length_m),
+            ("search half_width_m", window.half_width_m),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(ContactError::invalid(name, v, "a finite value > 0"));
+            }
+        }
+        if !(settings.tolerance > 0.0 && settings.max_iterations > 0) {
+            return Err(ContactError::invalid(
+                "tolerance / max_iterations",
+                format!("{} / {}", settings.tolerance, settings.max_iterations),
+                "a positive tolerance and at least one iteration",
+            ));
+        }
+        Ok(Self {
+            dx_m,
+            dy_m,
+            contact_modulus_pa: contact_modulus_pa(wheel, rail),
+            kind,
+            settings,
+            window,
+            max_elements: 1 << 20,
+            keep_pressure: false,
+            warm: None,
+            operators: HashMap::new(),
+            h: Vec::new(),
+            xs: Vec::new(),
+            ys: Vec::new(),
+        })
+    }
+
+    /// The solver of the scenario's `[contact.nonhertz]` section with the wheel and rail
+    /// materials.
+    pub fn from_scenario(s: &crate::Scenario) -> Result<Self, ContactError> {
+        let (wheel, rail) = scenario_materials(s)?;
+        let c = &s.contact.nonhertz;
+        Self::new(
+            c.element_length_m,
+            c.element_width_m,
+            &wheel,
+            &rail,
+            c.solver,
+            IterativeSettings {
+                tolerance: c.tolerance,
+                max_iterations: c.max_iterations,
+            },
+            SearchWindow {
+                half_length_m: c.search_half_length_m,
+                half_width_m: c.search_half_width_m,
+            },
+        )
+    }
+
+    /// Return the pressure field with each solution (off by default).
+    pub fn set_keep_pressure(&mut self, keep: bool) {
+        self.keep_pressure = keep;
+    }
+
+    /// Limit on the number of PCA elements (default 2^20); a larger PCA is an error.
+    pub fn set_max_elements(&mut self, max_elements: usize) {
+        self.max_elements = max_elements;
+    }
+
+    /// Forget the previous solution: the next solve starts cold.
+    pub fn reset_warm_start(&mut self) {
+        self.warm = None;
+    }
+
+    /// Element size (dx, dy) in m.
+    pub fn element_size_m(&self) -> (f64, f64) {
+        (self.dx_m, self.dy_m)
+    }
+
+    /// Approach-prescribed solve: delta is the absolute approach (u_w - u_r) in the same frame
+    /// as h (not relative to min h). delta <= min h gives a zero force without error.
+    pub fn solve_approach(
+        &mut self,
+        h: &dyn ProfileDifference,
+        approach_m: f64,
+    ) -> Result<ContactSolution, ContactError> {
+        if !approach_m.is_finite() {
+            return Err(ContactError::invalid(
+                "approach_m",
+                approach_m,
+                "a finite value",
+            ));
+        }
+        self.solve(h, Load::Approach(approach_m))
+    }
+
+    /// Force-prescribed solve: the approach in the frame of h that carries `force_n` (> 0).
+    pub fn solve_force(
+        &mut self,
+        h: &dyn ProfileDifference,
+        force_n: f64,
+    ) -> Result<ContactSolution, ContactError> {
+        if !(force_n.is_finite() && force_n > 0.0) {
+            return Err(ContactError::invalid(
+                "force_n",
+                force_n,
+                "a finite force > 0",
+            ));
+        }
+        self.solve(h, Load::Force(force_n))
+    }
+
+    fn solve(
+        &mut self,
+        h: &dyn ProfileDifference,
+        load: Load,
+    ) -> Result<ContactSolution, ContactError> {
+        let warm = self.warm.take();
+        let mut estimate = match load {
+            Load::Approach(d) => d,
+            // Cold: start just above the minimum; the box grows with the solved approach.
+            Load::Force(_) => warm.as_ref().map_or(f64::NEG_INFINITY, |w| w.approach_m),
+        };
+        let mut start = warm.as_ref().map(|w| w.pca);
+        let mut pressure_prev = warm;
+        let mut iterations = 0;
+        for _ in 0..MAX_ROUNDS {
+            let pca = match self.fit_box(h, start, estimate)? {
+                Some(b) => b,
+                None => {
+                    if let (Load::Approach(_), Some(_)) = (load, start) {
+                        // Nothing in the warm box: look again from scratch.
+                        match self.fit_box(h, None, estimate)? {
+                            Some(b) => b,
+                            None => return Ok(self.no_contact(load, estimate)),
+                        }
+                    } else if let Load::Force(_) = load {
+                        // Force: the estimate is below min h; take a box at the minimum.
+                        let (bx, h_min) = self.minimum_box(h)?;
+                        match self.fit_box(h, Some(bx), h_min + 1e-15)? {
+                            Some(b) => b,
+                            None => {
+                                self.sample(h, &bx)?;
+                                bx
+                            }
+                        }
+                    } else {
+                        return Ok(self.no_contact(load, estimate));
+                    }
+                }
+            };
+            let mut pressure = vec![0.0; pca.elements()];
+            if let Some(w) = &pressure_prev {
+                map_pressure(&w.pca, &w.pressure, &pca, &mut pressure);
+            }
+            // fit_box leaves h sampled on the returned box.
+            let outcome = self.solve_grid(&pca, load, &mut pressure)?;
+            iterations += outcome.iterations;
+            let boundary_loaded = boundary_any(&pca, |k| pressure[k] > 0.0);
+            let boundary_penetrates = boundary_any(&pca, |k| self.h[k] < outcome.approach_m);
+            let state = WarmState {
+                pca,
+                pressure,
+                approach_m: outcome.approach_m,
+            };
+            if boundary_loaded || boundary_penetrates {
+                // Enlarge for the solved approach (a little beyond it for a force).
+                estimate = match load {
+                    Load::Approach(d) => d,
+                    Load::Force(_) => {
+                        let h_min = self.h.iter().copied().fold(f64::INFINITY, f64::min);
+                        outcome.approach_m + 0.1 * (outcome.approach_m - h_min).max(0.0)
+                    }
+                };
+                start = Some(grow_all(&pca));
+                pressure_prev = Some(state);
+                continue;
+            }
+            let solution = self.summarise(&state, iterations);
+            self.warm = Some(state);
+            return Ok(solution);
+        }
+        Err(ContactError::Numerical(format!(
+            "potential contact area still growing after {MAX_ROUNDS} enlargements"
+        )))
+    }
+
+    /// Solve on the box whose h is in `self.h`.
+    fn solve_grid(
+        &mut self,
+        pca: &LatticeBox,
+        load: Load,
+        pressure: &mut [f64],
+    ) -> Result<GridOutcome, ContactError> {
+        let area = self.dx_m * self.dy_m;
+        let key = (pca.nx, pca.ny);
+        match self.kind {
+            NonHertzSolverKind::ActiveSet => {
+                let table = InfluenceTable::new(
+                    pca.nx,
+                    pca.ny,
+                    self.dx_m,
+                    self.dy_m,
+                    self.contact_modulus_pa,
+                );
+                solve_active_set(
+                    &table,
+                    &self.h,
+                    load,
+                    area,
+                    self.settings.max_iterations,
+                    pressure,
+                )
+            }
+            NonHertzSolverKind::Cg => {
+                if !self.operators.contains_key(&key) {
+                    if self.operators.len() >= OPERATOR_CACHE {
+                        self.operators.clear();
+                    }
+                    let table = InfluenceTable::new(
+                        pca.nx,
+                        pca.ny,
+                        self.dx_m,
+                        self.dy_m,
+                        self.contact_modulus_pa,
+                    );
+                    self.operators.insert(key, FftInfluence::new(&table));
+                }
+                let op = self
+                    .operators
+                    .get_mut(&key)
+                    .ok_or_else(|| ContactError::Numerical("FFT operator cache".to_string()))?;
+                solve_cg(op, &self.h, load, area, self.settings, pressure)
+            }
+        }
+    }
+
+    /// A box holding every lattice point with h < delta (plus the margin), grown from `start`
+    /// or from a cold scan; `None` when no point of the box (or of the scan) interpenetrates.
+    /// On return `self.h` holds h sampled on the box.
+    fn fit_box(
+        &mut self,
+        h: &dyn ProfileDifference,
+        start: Option<LatticeBox>,
+        delta: f64,
+    ) -> Result<Option<LatticeBox>, ContactError> {
+        let mut bx = match start {
+            Some(b) => b,
+            None => match self.cold_box(h, delta)? {
+                Some(b) => b,
+                None => return Ok(None),
+            },
+        };
+        for _ in 0..MAX_ROUNDS {
+            bx = round_box(bx);
+            if bx.elements() > self.max_elements {
+                return Err(ContactError::PcaTooLarge {
+                    elements: bx.elements(),
+                    limit: self.max_elements,
+                });
+            }
+            self.sample(h, &bx)?;
+            let (nx, ny) = (bx.nx, bx.ny);
+            let hv = &self.h;
+            let pen = |k: usize| hv[k] < delta;
+            let left = (0..ny).any(|j| pen(j * nx));
+            let right = (0..ny).any(|j| pen(j * nx + nx - 1));
+            let bottom = (0..nx).any(&pen);
+            let top = (0..nx).any(|i| pen((ny - 1) * nx + i));
+            if left || right || bottom || top {
+                let gx = (nx as i64 / 4).max(2);
+                let gy = (ny as i64 / 4).max(2);
+                let (mut i0, mut i1) = (bx.i0, bx.i0 + nx as i64);
+                let (mut j0, mut j1) = (bx.j0, bx.j0 + ny as i64);
+                if left {
+                    i0 -= gx;
+                }
+                if right {
+                    i1 += gx;
+                }
+                if bottom {
+                    j0 -= gy;
+                }
+                if top {
+                    j1 += gy;
+                }
+                bx = LatticeBox {
+                    i0,
+                    j0,
+                    nx: (i1 - i0) as usize,
+                    ny: (j1 - j0) as usize,
+                };
+                continue;
+            }
+            // Bounding box of the interpenetration region.
+            let (mut imin, mut imax, mut jmin, mut jmax) = (usize::MAX, 0, usize::MAX, 0);
+            for j in 0..ny {
+                for i in 0..nx {
+                    if pen(j * nx + i) {
+                        imin = imin.min(i);
+                        imax = imax.max(i);
+                        jmin = jmin.min(j);
+                        jmax = jmax.max(j);
+                    }
+                }
+            }
+            if imin == usize::MAX {
+                return Ok(None);
+            }
+            let tight = round_box(LatticeBox {
+                i0: bx.i0 + imin as i64 - MARGIN,
+                j0: bx.j0 + jmin as i64 - MARGIN,
+                nx: imax - imin + 1 + 2 * MARGIN as usize,
+                ny: jmax - jmin + 1 + 2 * MARGIN as usize,
+            });
+            if tight.nx < nx || tight.ny < ny {
+                // Keep the shrunk box inside the sampled one (rounding may push it out); it
+                // still holds the region with at least one element to spare.
+                let (snx, sny) = (tight.nx.min(nx), tight.ny.min(ny));
+                let shrunk = LatticeBox {
+                    i0: tight.i0.clamp(bx.i0, bx.i0 + (nx - snx) as i64),
+                    j0: tight.j0.clamp(bx.j0, bx.j0 + (ny - sny) as i64),
+                    nx: snx,
+                    ny: sny,
+                };
+                self.crop(&bx, &shrunk);
+                bx = shrunk;
+            }
+            return Ok(Some(bx));
+        }
+        Err(ContactError::Numerical(format!(
+            "interpenetration region still growing after {MAX_ROUNDS} enlargements"
+        )))
+    }
+
+    /// Coarse scan of the search window for the region h < delta (see the module doc).
+    fn cold_box(
+        &mut self,
+        h: &dyn ProfileDifference,
+        delta: f64,
+    ) -> Result<Option<LatticeBox>, ContactError> {
+        let (sx, sy, coarse) = self.coarse_scan(h)?;
+        let (cnx, cny, ci0, cj0) = coarse.dims;
+        let mut found: Option<(i64, i64, i64, i64)> = None;
+        for j in 0..cny {
+            for i in 0..cnx {
+                if coarse.values[j * cnx + i] < delta {
+                    let (li, lj) = (ci0 + i as i64 * sx, cj0 + j as i64 * sy);
+                    found = Some(match found {
+                        None => (li, li, lj, lj),
+                        Some((a, b, c, d)) => (a.min(li), b.max(li), c.min(lj), d.max(lj)),
+                    });
+                }
+            }
+        }
+        if let Some((a, b, c, d)) = found {
+            return Ok(Some(LatticeBox {
+                i0: a - sx,
+                j0: c - sy,
+                nx: (b - a + 2 * sx + 1) as usize,
+                ny: (d - c + 2 * sy + 1) as usize,
+            }));
+        }
+        let (bx, h_min) = self.refine_minimum(h, &coarse, sx, sy)?;
+        Ok(if h_min < delta { Some(bx) } else { None })
+    }
+
+    /// Box of one element at the fine-lattice minimum of h (via the coarse scan), and min h.
+    fn minimum_box(
+        &mut self,
+        h: &dyn ProfileDifference,
+    ) -> Result<(LatticeBox, f64), ContactError> {
+        let (sx, sy, coarse) = self.coarse_scan(h)?;
+        self.refine_minimum(h, &coarse, sx, sy)
+    }
+
+    fn coarse_scan(
+        &mut self,
+        h: &dyn ProfileDifference,
+    ) -> Result<(i64, i64, CoarseScan), ContactError> {
+        let sx = ((1e-3 / self.dx_m).round() as i64).max(1);
+        let sy = ((1e-3 / self.dy_m).round() as i64).max(1);
+        let ix = (self.window.half_length_m / self.dx_m).floor() as i64;
+        let iy = (self.window.half_width_m / self.dy_m).floor() as i64;
+        let (ci0, cj0) = (-(ix / sx) * sx, -(iy / sy) * sy);
+        let cnx = (2 * (ix / sx) + 1) as usize;
+        let cny = (2 * (iy / sy) + 1) as usize;
+        let xs: Vec<f64> = (0..cnx)
+            .map(|i| (ci0 + i as i64 * sx) as f64 * self.dx_m)
+            .collect();
+        let ys: Vec<f64> = (0..cny)
+            .map(|j| (cj0 + j as i64 * sy) as f64 * self.dy_m)
+            .collect();
+        let mut values = vec![0.0; cnx * cny];
+        h.sample_grid(&xs, &ys, &mut values);
+        check_finite(&values)?;
+        Ok((
+            sx,
+            sy,
+            CoarseScan {
+                dims: (cnx, cny, ci0, cj0),
+                values,
+            },
+        ))
+    }
+
+    fn refine_minimum(
+        &mut self,
+        h: &dyn ProfileDifference,
+        coarse: &CoarseScan,
+        sx: i64,
+        sy: i64,
+    ) -> Result<(LatticeBox, f64), ContactError> {
+        let (cnx, _, ci0, cj0) = coarse.dims;
+        let k = argmin(&coarse.values);
+        let (li, lj) = (ci0 + (k % cnx) as i64 * sx, cj0 + (k / cnx) as i64 * sy);
+        let fine = LatticeBox {
+            i0: li - sx,
+            j0: lj - sy,
+            nx: (2 * sx + 1) as usize,
+            ny: (2 * sy + 1) as usize,
+        };
+        self.sample(h, &fine)?;
+        let k = argmin(&self.h);
+        let h_min = self.h[k];
+        Ok((
+            LatticeBox {
+                i0: fine.i0 + (k % fine.nx) as i64,
+                j0: fine.j0 + (k / fine.nx) as i64,
+                nx: 1,
+                ny: 1,
+            },
+            h_min,
+        ))
+    }
+
+    /// Sample h on the element centres of the box into `self.h`.
+    fn sample(&mut self, h: &dyn ProfileDifference, bx: &LatticeBox) -> Result<(), ContactError> {
+        self.xs.clear();
+        self.xs
+            .extend((0..bx.nx).map(|i| (bx.i0 + i as i64) as f64 * self.dx_m));
+        self.ys.clear();
+        self.ys
+            .extend((0..bx.ny).map(|j| (bx.j0 + j as i64) as f64 * self.dy_m));
+        self.h.resize(bx.elements(), 0.0);
+        h.sample_grid(&self.xs, &self.ys, &mut self.h);
+        check_finite(&self.h)
+    }
+
+    /// Restrict `self.h` from box `from` to the contained box `to`.
+    fn crop(&mut self, from: &LatticeBox, to: &LatticeBox) {
+        let di = (to.i0 - from.i0) as usize;
+        let dj = (to.j0 - from.j0) as usize;
+        for j in 0..to.ny {
+            for i in 0..to.nx {
+                self.h[j * to.nx + i] = self.h[(j + dj) * from.nx + i + di];
+            }
+        }
+        self.h.truncate(to.elements());
+    }
+
+    fn no_contact(&mut self, load: Load, approach_m: f64) -> ContactSolution {
+        self.warm = None;
+        let approach_m = match load {
+            Load::Approach(d) => d,
+            Load::Force(_) => approach_m,
+        };
+        ContactSolution {
+            force_n: 0.0,
+            approach_m,
+            area_m2: 0.0,
+            max_pressure_pa: 0.0,
+            x_min_m: 0.0,
+            x_max_m: 0.0,
+            y_min_m: 0.0,
+            y_max_m: 0.0,
+            elements: 0,
+            iterations: 0,
+            pressure: None,
+        }
+    }
+
+    fn summarise(&self, state: &WarmState, iterations: usize) -> ContactSolution {
+        let b = &state.pca;
+        let area = self.dx_m * self.dy_m;
+        let (mut sum, mut count, mut pmax) = (0.0, 0usize, 0.0f64);
+        let (mut imin, mut imax, mut jmin, mut jmax) = (i64::MAX, i64::MIN, i64::MAX, i64::MIN);
+        for j in 0..b.ny {
+            for i in 0..b.nx {
+                let p = state.pressure[j * b.nx + i];
+                if p > 0.0 {
+                    sum += p;
+                    count += 1;
+                    pmax = pmax.max(p);
+                    let (li, lj) = (b.i0 + i as i64, b.j0 + j as i64);
+                    imin = imin.min(li);
+                    imax = imax.max(li);
+                    jmin = jmin.min(lj);
+                    jmax = jmax.max(lj);
+                }
+            }
+        }
+        let (x_min_m, x_max_m, y_min_m, y_max_m) = if count > 0 {
+            (
+                (imin as f64 - 0.5) * self.dx_m,
+                (imax as f64 + 0.5) * self.dx_m,
+                (jmin as f64 - 0.5) * self.dy_m,
+                (jmax as f64 + 0.5) * self.dy_m,
+            )
+        } else {
+            (0.0, 0.0, 0.0, 0.0)
+        };
+        ContactSolution {
+            force_n: sum * area,
+            approach_m: state.approach_m,
+            area_m2: count as f64 * area,
+            max_pressure_pa: pmax,
+            x_min_m,
+            x_max_m,
+            y_min_m,
+            y_max_m,
+            elements: b.elements(),
+            iterations,
+            pressure: self.keep_pressure.then(|| PressureField {
+                x0_m: b.i0 as f64 * self.dx_m,
+                y0_m: b.j0 as f64 * self.dy_m,
+                dx_m: self.dx_m,
+                dy_m: self.dy_m,
+                nx: b.nx,
+                ny: b.ny,
+                pressure_pa: state.pressure.clone(),
+            }),
+        }
+    }
+}
+
+/// Coarse samples of h: (nx, ny, first column index, first row index) and the values.
+struct CoarseScan {
+    dims: (usize, usize, i64, i64),
+    values: Vec<f64>,
+}
+
+fn argmin(v: &[f64]) -> usize {
+    let mut k = 0;
+    for (i, &x) in v.iter().enumerate() {
+        if x < v[k] {
+            k = i;
+        }
+    }
+    k
+}
+
+fn check_finite(v: &[f64]) -> Result<(), ContactError> {
+    if v.iter().all(|x| x.is_finite()) {
+        Ok(())
+    } else {
+        Err(ContactError::Numerical(
+            "profile difference h is not finite on the contact grid".to_string(),
+        ))
+    }
+}
+
+/// Whether `pred` holds for any boundary element (index j * nx + i) of the box.
+fn boundary_any(b: &LatticeBox, pred: impl Fn(usize) -> bool) -> bool {
+    let (nx, ny) = (b.nx, b.ny);
+    (0..nx).any(|i| pred(i) || pred((ny - 1) * nx + i))
+        || (0..ny).any(|j| pred(j * nx) || pred(j * nx + nx - 1))
+}
+
+/// The box enlarged by max(2, extent/4) on every side.
+fn grow_all(b: &LatticeBox) -> LatticeBox {
+    let gx = (b.nx / 4).max(2);
+    let gy = (b.ny / 4).max(2);
+    LatticeBox {
+        i0: b.i0 - gx as i64,
+        j0: b.j0 - gy as i64,
+        nx: b.nx + 2 * gx,
+        ny: b.ny + 2 * gy,
+    }
+}
+
+/// The box widened (about its centre) to sizes with prime factors 2, 3, 5.
+fn round_box(b: LatticeBox) -> LatticeBox {
+    let (nx, ny) = (smooth_size(b.nx), smooth_size(b.ny));
+    LatticeBox {
+        i0: b.i0 - ((nx - b.nx) / 2) as i64,
+        j0: b.j0 - ((ny - b.ny) / 2) as i64,
+        nx,
+        ny,
+    }
+}
+
+/// Copy the overlap of a pressure field on box `from` into one on box `to`.
+fn map_pressure(from: &LatticeBox, p_from: &[f64], to: &LatticeBox, p_to: &mut [f64]) {
+    let i_lo = from.i0.max(to.i0);
+    let i_hi = (from.i0 + from.nx as i64).min(to.i0 + to.nx as i64);
+    let j_lo = from.j0.max(to.j0);
+    let j_hi = (from.j0 + from.ny as i64).min(to.j0 + to.ny as i64);
+    for j in j_lo..j_hi {
+        for i in i_lo..i_hi {
+            p_to[((j - to.j0) as usize) * to.nx + (i - to.i0) as usize] =
+                p_from[((j - from.j0) as usize) * from.nx + (i - from.i0) as usize];
+        }
+    }
+}

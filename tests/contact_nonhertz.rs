@@ -1,0 +1,220 @@
+//! Non-Hertzian contact: reproduces Hertz on smooth bodies, the two solvers agree on the same
+//! grid, force- and approach-prescribed solves are inverse, the PCA grows to hold a long
+//! patch.
+
+use railimpact::contact::cg_fft::IterativeSettings;
+use railimpact::contact::{HertzContact, Material, NonHertzSolver, PrincipalRadii, SearchWindow};
+use railimpact::scenario::NonHertzSolverKind;
+
+const R_WHEEL: f64 = 0.46;
+const R_CROWN: f64 = 0.30;
+
+fn steel() -> Material {
+    Material::new(210.0e9, 0.3).unwrap()
+}
+
+fn hertz() -> HertzContact {
+    let radii = PrincipalRadii {
+        wheel_rolling_m: R_WHEEL,
+        wheel_transverse_m: f64::INFINITY,
+        rail_longitudinal_m: f64::INFINITY,
+        rail_transverse_m: R_CROWN,
+    };
+    HertzContact::new(&radii, &steel(), &steel()).unwrap()
+}
+
+fn solver(dx: f64, dy: f64, kind: NonHertzSolverKind) -> NonHertzSolver {
+    NonHertzSolver::new(
+        dx,
+        dy,
+        &steel(),
+        &steel(),
+        kind,
+        IterativeSettings {
+            tolerance: 1e-10,
+            max_iterations: 2000,
+        },
+        SearchWindow {
+            half_length_m: 0.04,
+            half_width_m: 0.015,
+        },
+    )
+    .unwrap()
+}
+
+/// The Hertzian (quadratic) profile difference of wheel and crowned rail.
+fn quadratic(x: f64, y: f64) -> f64 {
+    x * x / (2.0 * R_WHEEL) + y * y / (2.0 * R_CROWN)
+}
+
+/// Fresh flat of chord 50 mm rotated by phi from "flat centre at the bottom" (issue 3's
+/// analytic formula), on the crowned rail.
+fn fresh_flat(phi: f64) -> impl Fn(f64, f64) -> f64 {
+    let theta0 = (0.025 / R_WHEEL).asin();
+    move |x: f64, y: f64| {
+        let circle = R_WHEEL - (R_WHEEL * R_WHEEL - x * x).sqrt();
+        let chord = R_WHEEL - R_WHEEL * theta0.cos() / phi.cos() + x * phi.tan();
+        circle.max(chord) + y * y / (2.0 * R_CROWN)
+    }
+}
+
+/// A profile difference h(x, y) in m.
+type Shape = Box<dyn Fn(f64, f64) -> f64>;
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs()
+}
+
+/// At the Hertz approach for 33 kN the non-Hertz force is within 0.5 % of the Hertz force
+/// with >= 10 elements per semi-axis (measured: 3e-4 and below; the force error is already
+/// small and not monotonic, the centre-sampled gap alternates in sign); peak pressure and
+/// contact area converge monotonically as the grid is refined, the peak pressure to 0.2 %
+/// and the area (counted in whole loaded elements) to 4 % at >= 10 elements per semi-axis.
+#[test]
+fn smooth_bodies_reproduce_hertz_with_grid_convergence() {
+    let hz = hertz();
+    let f = 33.0e3;
+    let delta = hz.approach_m(f);
+    let (a, b) = hz.semi_axes_m(f);
+    let (mut last_p, mut last_area) = (f64::INFINITY, f64::INFINITY);
+    for n_per_semi_axis in [4.0, 7.0, 10.0, 14.0] {
+        let (dx, dy) = (a / n_per_semi_axis, b / n_per_semi_axis);
+        let mut s = solver(dx, dy, NonHertzSolverKind::Cg);
+        let sol = s.solve_approach(&quadratic, delta).unwrap();
+        let err = rel(sol.force_n, f);
+        let err_p = rel(sol.max_pressure_pa, hz.peak_pressure_pa(f));
+        let err_area = rel(sol.area_m2, hz.area_m2(f));
+        eprintln!(
+            "{n_per_semi_axis} el/semi-axis: F {:.2} N (err {err:.2e}), p_max {:.4e} ({err_p:.2e}), area {:.4e} ({err_area:.2e}), {} elements, {} it",
+            sol.force_n, sol.max_pressure_pa, sol.area_m2, sol.elements, sol.iterations
+        );
+        assert!(
+            err_p < last_p && err_area < last_area,
+            "no grid convergence"
+        );
+        (last_p, last_area) = (err_p, err_area);
+        if n_per_semi_axis >= 10.0 {
+            assert!(err < 5e-3, "force error {err}");
+            assert!(err_p < 2e-3, "peak pressure error {err_p}");
+            assert!(err_area < 0.04, "area error {err_area}");
+            assert!((sol.x_max_m - a).abs() < 1.5 * dx && (sol.y_max_m - b).abs() < 1.5 * dy);
+        }
+    }
+}
+
+/// The active-set and the CG-FFT solver agree to 1e-6 in force on the same grid (same PCA)
+/// for the smooth wheel and a fresh 50 mm flat at several angles: horizontal (long line-like
+/// patch), half-way, its edge at the bottom (short patch), and rotated past the edge.
+#[test]
+fn two_solvers_agree_on_the_same_grid() {
+    let theta0 = (0.025 / R_WHEEL).asin();
+    let cases: Vec<(String, Shape, f64, f64)> = vec![
+        ("smooth".into(), Box::new(quadratic), 0.4e-3, 50e-6),
+        ("flat 0".into(), Box::new(fresh_flat(0.0)), 1.0e-3, 12e-6),
+        (
+            "flat theta0/2".into(),
+            Box::new(fresh_flat(0.5 * theta0)),
+            0.5e-3,
+            30e-6,
+        ),
+        (
+            "flat edge".into(),
+            Box::new(fresh_flat(theta0)),
+            0.5e-3,
+            30e-6,
+        ),
+        (
+            "flat 1.5 theta0".into(),
+            Box::new(fresh_flat(1.5 * theta0)),
+            0.5e-3,
+            40e-6,
+        ),
+    ];
+    for (name, h, dx, pen) in &cases {
+        let mut cg = solver(*dx, 0.5e-3, NonHertzSolverKind::Cg);
+        let mut direct = solver(*dx, 0.5e-3, NonHertzSolverKind::ActiveSet);
+        // Approach measured from first touch: min h by a fine scan.
+        let h_min = (0..=8000)
+            .map(|k| h(-0.04 + 1e-5 * k as f64, 0.0))
+            .fold(f64::INFINITY, f64::min);
+        let delta = h_min + pen;
+        let a = cg.solve_approach(&h.as_ref(), delta).unwrap();
+        let b = direct.solve_approach(&h.as_ref(), delta).unwrap();
+        eprintln!(
+            "{name}: CG {:.6} N ({} it), active set {:.6} N ({} passes), {} elements, x {:.1}..{:.1} mm",
+            a.force_n,
+            a.iterations,
+            b.force_n,
+            b.iterations,
+            a.elements,
+            a.x_min_m * 1e3,
+            a.x_max_m * 1e3
+        );
+        assert_eq!(a.elements, b.elements, "{name}: different grids");
+        assert!(
+            rel(a.force_n, b.force_n) < 1e-6,
+            "{name}: {} vs {}",
+            a.force_n,
+            b.force_n
+        );
+        assert_eq!(a.area_m2, b.area_m2, "{name}");
+    }
+}
+
+/// A horizontal 50 mm flat pressed 20 um beyond first touch: the patch spans the flat's
+/// length (the PCA grew from the minimum to hold it).
+#[test]
+fn pca_grows_to_hold_a_long_patch() {
+    let h = fresh_flat(0.0);
+    let depth = R_WHEEL - (R_WHEEL * R_WHEEL - 0.025f64.powi(2)).sqrt();
+    let mut s = solver(0.5e-3, 0.5e-3, NonHertzSolverKind::Cg);
+    let sol = s.solve_approach(&h, depth + 20e-6).unwrap();
+    assert!(sol.x_max_m - sol.x_min_m > 0.048, "{sol:?}");
+    assert!(sol.x_max_m - sol.x_min_m < 0.06, "{sol:?}");
+    assert!(sol.force_n > 0.0);
+}
+
+/// Force-prescribed and approach-prescribed solves are inverse to each other (1e-7 relative:
+/// both converge to 1e-10 in the residual).
+#[test]
+fn force_and_approach_solves_are_inverse() {
+    let theta0 = (0.025 / R_WHEEL).asin();
+    let shapes: Vec<Shape> = vec![Box::new(quadratic), Box::new(fresh_flat(0.7 * theta0))];
+    for h in &shapes {
+        let mut s = solver(0.5e-3, 0.5e-3, NonHertzSolverKind::Cg);
+        for f in [5.0e3, 33.0e3, 90.0e3] {
+            s.reset_warm_start();
+            let by_force = s.solve_force(&h.as_ref(), f).unwrap();
+            assert!(rel(by_force.force_n, f) < 1e-9);
+            s.reset_warm_start();
+            let by_approach = s.solve_approach(&h.as_ref(), by_force.approach_m).unwrap();
+            assert!(
+                rel(by_approach.force_n, f) < 1e-7,
+                "{} vs {f}",
+                by_approach.force_n
+            );
+        }
+    }
+}
+
+/// Below first touch the force is zero without error; warm-started solves along a smooth
+/// approach history equal cold solves.
+#[test]
+fn zero_force_below_touch_and_warm_equals_cold() {
+    let mut s = solver(0.5e-3, 0.5e-3, NonHertzSolverKind::Cg);
+    let sol = s.solve_approach(&quadratic, -1e-6).unwrap();
+    assert_eq!(sol.force_n, 0.0);
+    let mut cold = solver(0.5e-3, 0.5e-3, NonHertzSolverKind::Cg);
+    for k in 1..=20 {
+        let delta = 3e-6 * k as f64;
+        let warm = s.solve_approach(&quadratic, delta).unwrap();
+        cold.reset_warm_start();
+        let c = cold.solve_approach(&quadratic, delta).unwrap();
+        assert!(
+            rel(warm.force_n, c.force_n) < 1e-8,
+            "{k}: {} vs {}",
+            warm.force_n,
+            c.force_n
+        );
+    }
+}
