@@ -20,6 +20,7 @@ pub mod geometry;
 pub mod interaction;
 pub mod output;
 pub mod scenario;
+pub mod simulation;
 pub mod track;
 
 pub use scenario::Scenario;

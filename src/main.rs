@@ -27,6 +27,21 @@ enum Command {
         #[arg(long, default_value = "railimpact-out")]
         out: PathBuf,
     },
+    /// Simulate the wheel rolling over the track (the paper's case without SCENARIO): writes
+    /// DIR/contact_force.csv, rail_acceleration.csv, scenario.toml, summary.json.
+    Run {
+        /// Scenario file; the built-in default when omitted.
+        scenario: Option<PathBuf>,
+        /// Output directory.
+        #[arg(long, default_value = "railimpact-out")]
+        out: PathBuf,
+        /// Contact model(s) to run.
+        #[arg(long, value_enum, default_value = "both")]
+        contact: railimpact::app::run_cmd::ContactChoice,
+        /// Compute the modal basis even if cached, and do not store it.
+        #[arg(long)]
+        no_cache: bool,
+    },
     /// Wheel-flat maps.
     Flat {
         #[command(subcommand)]
@@ -101,6 +116,20 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 "{}",
                 railimpact::app::geometry_cmd::run(scenario.as_deref(), &out)?
             );
+        }
+        Command::Run {
+            scenario,
+            out,
+            contact,
+            no_cache,
+        } => {
+            let opts = railimpact::app::run_cmd::RunOptions {
+                scenario,
+                out_dir: out,
+                contact,
+                no_cache,
+            };
+            print!("{}", railimpact::app::run_cmd::run(&opts)?);
         }
         Command::Flat {
             command:

@@ -105,7 +105,11 @@ fn rounded_flat_trajectory_matches_brute_force_and_stays_above_the_profile() {
         for i in (i0..i1).step_by(7) {
             let b = brute_force(&flat, i as f64 * ds);
             let e = (z.values_m()[i] - b).abs();
-            assert!(e <= tol, "L={l} d={d} at {i}: {} vs {b} ({e} > {tol})", z.values_m()[i]);
+            assert!(
+                e <= tol,
+                "L={l} d={d} at {i}: {} vs {b} ({e} > {tol})",
+                z.values_m()[i]
+            );
         }
     }
 }
@@ -169,7 +173,10 @@ fn rounded_flat_deeper_than_the_bridging_depth_is_bridged_at_its_bottom() {
         R * m * m / 2.0
     };
     let (z, r) = at_centre(d);
-    assert!((z - r).abs() < 1.5 * corner, "not reaching the bottom: {z} vs {r}");
+    assert!(
+        (z - r).abs() < 1.5 * corner,
+        "not reaching the bottom: {z} vs {r}"
+    );
     // Above it the wheel rests on two points beside the bottom: for d = 1.2 d_bridge the
     // quartic expansion of the cosine predicts a lift of ~27 um; require > 10 um.
     let (z, r) = at_centre(1.2 * d_bridge);

@@ -3,4 +3,5 @@
 
 pub mod flat_cmd;
 pub mod geometry_cmd;
+pub mod run_cmd;
 pub mod scenario_cmd;

@@ -61,8 +61,7 @@ impl FreshFlat {
 
     /// Radial deviation r(s) in m (<= 0) at arc length `s_m`.
     pub fn deviation_m(&self, s_m: f64) -> f64 {
-        let theta =
-            periodic_offset(s_m, self.centre_arc_m, self.circumference_m) / self.radius_m;
+        let theta = periodic_offset(s_m, self.centre_arc_m, self.circumference_m) / self.radius_m;
         if theta.abs() < self.half_angle_rad {
             self.radius_m * (self.cos_theta0 / theta.cos() - 1.0)
         } else {

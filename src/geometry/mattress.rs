@@ -48,7 +48,11 @@ const MAX_NEWTON: usize = 100;
 impl MattressBed {
     /// Calibrate on the Hertz solution: `semi_axis_m` = a in the rolling direction at
     /// `load_n` = F0, `hertz_constant` = C_H in N/m^1.5.
-    pub fn from_hertz(semi_axis_m: f64, hertz_constant: f64, load_n: f64) -> Result<Self, GeometryError> {
+    pub fn from_hertz(
+        semi_axis_m: f64,
+        hertz_constant: f64,
+        load_n: f64,
+    ) -> Result<Self, GeometryError> {
         require_positive("Hertz semi-axis a (m)", semi_axis_m)?;
         require_positive("Hertz constant C_H (N/m^1.5)", hertz_constant)?;
         require_positive("static load (N)", load_n)?;
@@ -97,7 +101,10 @@ impl MattressBed {
             }
             r0 = r1;
         }
-        (self.bedding_n_per_m2 * force, self.bedding_n_per_m2 * length)
+        (
+            self.bedding_n_per_m2 * force,
+            self.bedding_n_per_m2 * length,
+        )
     }
 
     /// The approach delta(x_i) in m carrying the load at each sample of `line`.

@@ -46,10 +46,18 @@ type Defect = (Option<usize>, usize, String);
 fn check_lines(ys: &[f64]) -> Result<(), Defect> {
     for (j, y) in ys.iter().enumerate() {
         if !y.is_finite() {
-            return Err((None, j + 1, format!("line position {y} is not a finite number")));
+            return Err((
+                None,
+                j + 1,
+                format!("line position {y} is not a finite number"),
+            ));
         }
         if j > 0 && *y <= ys[j - 1] {
-            let what = if *y == ys[j - 1] { "duplicate" } else { "decreasing" };
+            let what = if *y == ys[j - 1] {
+                "duplicate"
+            } else {
+                "decreasing"
+            };
             return Err((
                 None,
                 j + 1,
@@ -74,7 +82,11 @@ fn check_arcs(arcs: &[f64], circumference_m: f64) -> Result<f64, Defect> {
     }
     for i in 1..arcs.len() {
         if arcs[i] <= arcs[i - 1] {
-            let what = if arcs[i] == arcs[i - 1] { "duplicate" } else { "decreasing" };
+            let what = if arcs[i] == arcs[i - 1] {
+                "duplicate"
+            } else {
+                "decreasing"
+            };
             return Err((
                 Some(i),
                 0,
@@ -125,7 +137,11 @@ impl SurfaceMap {
     ) -> Result<Self, GeometryError> {
         let defect = |(_, _, m): Defect| GeometryError::invalid("surface map", "given", m);
         if ys_m.is_empty() {
-            return Err(GeometryError::invalid("surface map", "no lines", "at least one line"));
+            return Err(GeometryError::invalid(
+                "surface map",
+                "no lines",
+                "at least one line",
+            ));
         }
         check_lines(&ys_m).map_err(defect)?;
         let mean_step_m = check_arcs(&arcs_m, circumference_m).map_err(defect)?;
@@ -137,9 +153,19 @@ impl SurfaceMap {
             ));
         }
         if let Some(v) = values.iter().find(|v| !v.is_finite()) {
-            return Err(GeometryError::invalid("surface map value", v, "a finite number"));
+            return Err(GeometryError::invalid(
+                "surface map value",
+                v,
+                "a finite number",
+            ));
         }
-        Ok(Self::assemble(arcs_m, ys_m, values, circumference_m, mean_step_m))
+        Ok(Self::assemble(
+            arcs_m,
+            ys_m,
+            values,
+            circumference_m,
+            mean_step_m,
+        ))
     }
 
     fn assemble(
@@ -168,14 +194,19 @@ impl SurfaceMap {
         origin: &str,
         circumference_m: f64,
     ) -> Result<Self, GeometryError> {
-        let err = |line: usize, col: usize, msg: String| GeometryError::format(origin, line, col, msg);
+        let err =
+            |line: usize, col: usize, msg: String| GeometryError::format(origin, line, col, msg);
         let mut rows = text
             .lines()
             .enumerate()
             .map(|(i, l)| (i + 1, l.trim()))
             .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
         let Some((header_line, header)) = rows.next() else {
-            return Err(err(0, 0, "empty file: expected a header `s_m,<y_1>,<y_2>,...`".into()));
+            return Err(err(
+                0,
+                0,
+                "empty file: expected a header `s_m,<y_1>,<y_2>,...`".into(),
+            ));
         };
         let cells: Vec<&str> = header.split(',').map(str::trim).collect();
         let mut ys = Vec::with_capacity(cells.len().saturating_sub(1));
@@ -209,7 +240,11 @@ impl SurfaceMap {
                 return Err(err(
                     line,
                     0,
-                    format!("{} columns, expected {} as in the header", cells.len(), ys.len() + 1),
+                    format!(
+                        "{} columns, expected {} as in the header",
+                        cells.len(),
+                        ys.len() + 1
+                    ),
                 ));
             }
             for (j, cell) in cells.iter().enumerate() {
@@ -230,9 +265,8 @@ impl SurfaceMap {
         if arcs.is_empty() {
             return Err(err(header_line, 0, "no data rows after the header".into()));
         }
-        let mean = check_arcs(&arcs, circumference_m).map_err(|(row, col, m)| {
-            err(row.map_or(header_line, |r| line_of_row[r]), col, m)
-        })?;
+        let mean = check_arcs(&arcs, circumference_m)
+            .map_err(|(row, col, m)| err(row.map_or(header_line, |r| line_of_row[r]), col, m))?;
         Ok(Self::assemble(arcs, ys, values, circumference_m, mean))
     }
 
@@ -298,10 +332,18 @@ impl SurfaceMap {
         let ys = &self.ys_m;
         let n = ys.len();
         if n == 1 || y_m <= ys[0] {
-            return LineWeights { i0: 0, i1: 0, w: 0.0 };
+            return LineWeights {
+                i0: 0,
+                i1: 0,
+                w: 0.0,
+            };
         }
         if y_m >= ys[n - 1] {
-            return LineWeights { i0: n - 1, i1: n - 1, w: 0.0 };
+            return LineWeights {
+                i0: n - 1,
+                i1: n - 1,
+                w: 0.0,
+            };
         }
         let i = ys.partition_point(|&v| v <= y_m) - 1;
         LineWeights {
@@ -336,7 +378,11 @@ impl SurfaceMap {
                 return 0.0;
             }
             let gap = s0 + self.circumference_m - last;
-            let w = if gap > 0.0 { ((s - last) / gap).min(1.0) } else { 0.0 };
+            let w = if gap > 0.0 {
+                ((s - last) / gap).min(1.0)
+            } else {
+                0.0
+            };
             return (1.0 - w) * self.at_row(n - 1, lw) + w * self.at_row(0, lw);
         }
         // Even sampling: the index guess is within one or two of the interval.

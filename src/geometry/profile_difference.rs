@@ -19,11 +19,11 @@
 //! it differs from the simpler s = s_c + x, r taken vertically, by O(x^3/R^2) in s and
 //! O(x r'/R) in height. The rail: h gains p_rail(y) (the crown circle, exact).
 
+use super::GeometryError;
 use super::flat::{Flat, FreshFlat, RoundedFlat};
 use super::line::RoughnessLine;
 use super::profile::TransverseProfile;
 use super::surface::WheelSurface;
-use super::GeometryError;
 
 /// Wheel surface plus transverse profiles: the geometry the contact models sample.
 #[derive(Debug, Clone, PartialEq)]
@@ -81,7 +81,11 @@ impl ContactGeometry {
 
     /// A cylindrical wheel with one theoretical flat on a crowned rail (no map): the
     /// analytic test case of the contact models.
-    pub fn with_flat(radius_m: f64, flat: Flat, rail_crown_radius_m: f64) -> Result<Self, GeometryError> {
+    pub fn with_flat(
+        radius_m: f64,
+        flat: Flat,
+        rail_crown_radius_m: f64,
+    ) -> Result<Self, GeometryError> {
         let surface = WheelSurface::smooth(radius_m)?.with_flat(flat);
         let n = (surface.circumference_m() / 0.25e-3).ceil() as usize;
         Self::new(
@@ -153,7 +157,13 @@ impl ContactGeometry {
     /// Height of the wheel surface above the rail-top plane over contact-plane abscissa x,
     /// with the weights of the map lines and the wheel profile at this y already evaluated.
     #[inline]
-    fn wheel_height(&self, s_c: f64, x: f64, base_radius: f64, w: &[super::measured::LineWeights]) -> f64 {
+    fn wheel_height(
+        &self,
+        s_c: f64,
+        x: f64,
+        base_radius: f64,
+        w: &[super::measured::LineWeights],
+    ) -> f64 {
         let r = self.surface.radius_m();
         let rho = |theta: f64| base_radius + self.surface.deviation_with(s_c + r * theta, w);
         let rho0 = rho((x / r).asin());

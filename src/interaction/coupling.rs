@@ -58,6 +58,17 @@ pub struct Closure {
     pub evaluations: usize,
 }
 
+/// Accepted change in the contact force when closing a step, relative to the static load:
+/// 1e-6 F0 (0.03 N for 33 kN) is far below any physical resolution, and above the noise of
+/// an iterative contact solve.
+pub const TOLERANCE_PER_STATIC_LOAD: f64 = 1e-6;
+
+/// Start of the coupling iteration: the force extrapolated linearly from the last two steps
+/// (clamped at 0), usually within a few newtons of the answer.
+pub fn extrapolated_guess(previous_n: f64, current_n: f64) -> f64 {
+    (2.0 * current_n - previous_n).max(0.0)
+}
+
 /// Solve F = f(delta_pred - c F) for F >= 0.
 ///
 /// `guess_n` starts the iteration (the previous step's force); `tolerance_n` is the accepted

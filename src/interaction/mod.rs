@@ -11,6 +11,7 @@ pub mod contact_law;
 pub mod coupling;
 pub mod exponential;
 pub mod history;
+pub mod laws;
 pub mod layout;
 pub mod metrics;
 pub mod modal_loop;

@@ -163,6 +163,7 @@ pub fn simulate(
         velocity_m_s: 0.0,
     };
     let mut force = f0;
+    let mut previous_force = f0;
 
     let window = layout.steps - layout.window_first_step + 1;
     let mut hist = History {
@@ -181,7 +182,7 @@ pub fn simulate(
         v.reserve(window);
     }
     let mut z_pred = vec![c64::new(0.0, 0.0); m];
-    let tolerance_n = 1e-9 * f0;
+    let tolerance_n = super::coupling::TOLERANCE_PER_STATIC_LOAD * f0;
 
     for n in 0..layout.steps {
         let x1 = layout.wheel_x_m(n + 1);
@@ -204,7 +205,7 @@ pub fn simulate(
         let closure = close_step(
             wheel_pred - rail_pred,
             compliance + wheel_compliance,
-            force,
+            super::coupling::extrapolated_guess(previous_force, force),
             tolerance_n,
             |d| law.evaluate(d),
         )?;
@@ -219,6 +220,7 @@ pub fn simulate(
             acc += track.weight[k] * (l * psi_acc[k] * (l * zk + psi_next[k] * f1)).re;
         }
         ws = wheel.advance(&ws, force, f1, h);
+        previous_force = force;
         force = f1;
         std::mem::swap(&mut psi_now, &mut psi_next);
         if !(ws.displacement_m.is_finite() && acc.is_finite()) {

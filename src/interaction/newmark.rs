@@ -88,6 +88,7 @@ pub fn simulate(
     let delta0 = approach_for_force(law, f0)?;
     let (mut uw, mut vw, mut aw) = (rail0 + delta0, 0.0, 0.0);
     let mut force = f0;
+    let mut previous_force = f0;
 
     let mut hist = History {
         model: law.name().to_string(),
@@ -124,8 +125,8 @@ pub fn simulate(
         let closure = close_step(
             wheel_pred - rail_pred,
             compliance + wheel_compliance,
-            force,
-            1e-9 * f0,
+            super::coupling::extrapolated_guess(previous_force, force),
+            super::coupling::TOLERANCE_PER_STATIC_LOAD * f0,
             |d| law.evaluate(d),
         )?;
         hist.law_evaluations += closure.evaluations;
@@ -141,6 +142,7 @@ pub fn simulate(
         uw = wheel_pred - wheel_compliance * f1;
         vw += 0.5 * h * (aw + aw1);
         aw = aw1;
+        previous_force = force;
         force = f1;
         if !uw.is_finite() {
             return Err(InteractionError::Unstable {

@@ -12,7 +12,10 @@ use std::f64::consts::PI;
 /// k_p* = k_p + i omega c_p, k_b* = k_b + i omega c_b.
 pub fn continuous_support_stiffness(support: &SupportConfig, freq_hz: f64) -> c64 {
     let w = 2.0 * PI * freq_hz;
-    let kp = c64::new(support.pad_stiffness_n_per_m, w * support.pad_damping_n_s_per_m);
+    let kp = c64::new(
+        support.pad_stiffness_n_per_m,
+        w * support.pad_damping_n_s_per_m,
+    );
     let kb = c64::new(
         support.ballast_stiffness_n_per_m - w * w * support.half_sleeper_mass_kg,
         w * support.ballast_damping_n_s_per_m,
@@ -62,7 +65,11 @@ pub fn timoshenko_beam_receptance(rail: &RailConfig, s: c64, x_m: f64, freq_hz: 
 
 /// Driving-point receptance (m/N) of the rail on the equivalent continuous pad–sleeper–ballast
 /// support: [`timoshenko_beam_receptance`] at x = 0 with [`continuous_support_stiffness`].
-pub fn continuous_track_receptance(rail: &RailConfig, support: &SupportConfig, freq_hz: f64) -> c64 {
+pub fn continuous_track_receptance(
+    rail: &RailConfig,
+    support: &SupportConfig,
+    freq_hz: f64,
+) -> c64 {
     let s = continuous_support_stiffness(support, freq_hz);
     timoshenko_beam_receptance(rail, s, 0.0, freq_hz)
 }

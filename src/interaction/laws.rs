@@ -1,0 +1,169 @@
+//! The two contact models of the paper as [`ContactLaw`]s for the time loop.
+//!
+//! - [`HertzLaw`] (paper eq. 10): F = C_H (delta + r_eq(s_c))^1.5 for a positive argument,
+//!   r_eq the Hertz input of the geometry (running line, optionally curvature-processed and
+//!   mattress-filtered; negative over a flat).
+//! - [`NonHertzLaw`] (paper eqs. 11–13, Fig. 3): at every evaluation the influence-coefficient
+//!   solver on the profile difference h(x, y) of the wheel at its current rotation.
+
+use super::InteractionError;
+use super::contact_law::{ContactLaw, PatchSize};
+use super::coupling::LawPoint;
+use crate::contact::{ContactError, HertzContact, NonHertzSolver, ProfileDifference};
+use crate::geometry::{ContactGeometry, RoughnessLine};
+use std::cell::RefCell;
+
+/// Hertzian spring over an equivalent-roughness line.
+#[derive(Debug, Clone)]
+pub struct HertzLaw<'a> {
+    contact: HertzContact,
+    input: &'a RoughnessLine,
+    roughness_m: f64,
+}
+
+impl<'a> HertzLaw<'a> {
+    /// The law of `contact` driven by the equivalent roughness `input` (periodic in arc).
+    pub fn new(contact: HertzContact, input: &'a RoughnessLine) -> Self {
+        Self {
+            contact,
+            input,
+            roughness_m: 0.0,
+        }
+    }
+}
+
+impl ContactLaw for HertzLaw<'_> {
+    fn name(&self) -> &'static str {
+        "hertz"
+    }
+
+    fn set_wheel_arc(&mut self, s_c_m: f64) -> Result<(), InteractionError> {
+        self.roughness_m = self.input.value_at(s_c_m);
+        Ok(())
+    }
+
+    fn evaluate(&mut self, approach_m: f64) -> Result<LawPoint, InteractionError> {
+        let d = approach_m + self.roughness_m;
+        Ok(LawPoint {
+            force_n: self.contact.force_n(d),
+            stiffness_n_per_m: self.contact.stiffness_at_approach_n_per_m(d),
+        })
+    }
+}
+
+/// The wheel's profile difference at one rotation, with the grids sampled during one time
+/// step remembered: the coupling evaluates the law two or three times per step on the same
+/// rotation, and the solver asks for the same potential contact area each time.
+struct Rotated<'a> {
+    geometry: &'a ContactGeometry,
+    s_c_m: f64,
+    memo: RefCell<Vec<(GridKey, Vec<f64>)>>,
+}
+
+/// Identity of a sampled grid: first coordinates, spacings' bit patterns and sizes.
+type GridKey = [u64; 6];
+
+fn grid_key(xs: &[f64], ys: &[f64]) -> GridKey {
+    let first = |v: &[f64]| v.first().map_or(0, |x| x.to_bits());
+    let step = |v: &[f64]| {
+        if v.len() > 1 {
+            (v[1] - v[0]).to_bits()
+        } else {
+            0
+        }
+    };
+    [
+        first(xs),
+        step(xs),
+        xs.len() as u64,
+        first(ys),
+        step(ys),
+        ys.len() as u64,
+    ]
+}
+
+impl ProfileDifference for Rotated<'_> {
+    fn h_m(&self, x_m: f64, y_m: f64) -> f64 {
+        self.geometry.h_m(self.s_c_m, x_m, y_m)
+    }
+
+    fn sample_grid(&self, xs: &[f64], ys: &[f64], out: &mut [f64]) {
+        let key = grid_key(xs, ys);
+        let mut memo = self.memo.borrow_mut();
+        if let Some((_, h)) = memo.iter().find(|(k, _)| *k == key) {
+            out.copy_from_slice(h);
+            return;
+        }
+        self.geometry.sample_grid(self.s_c_m, xs, ys, out);
+        memo.push((key, out.to_vec()));
+    }
+}
+
+/// The non-Hertzian influence-coefficient model on the wheel's 3D geometry.
+pub struct NonHertzLaw<'a> {
+    solver: NonHertzSolver,
+    rotated: Rotated<'a>,
+    /// Linearised Hertz stiffness 1.5 C_H^(2/3) F^(1/3) steers the coupling iteration (any
+    /// positive slope converges; a close one converges in two or three solves).
+    hertz: HertzContact,
+    patch: PatchSize,
+}
+
+impl<'a> NonHertzLaw<'a> {
+    /// The law of `solver` on `geometry`; `hertz` only provides the iteration's slope estimate.
+    pub fn new(solver: NonHertzSolver, geometry: &'a ContactGeometry, hertz: HertzContact) -> Self {
+        Self {
+            solver,
+            rotated: Rotated {
+                geometry,
+                s_c_m: 0.0,
+                memo: RefCell::new(Vec::new()),
+            },
+            hertz,
+            patch: PatchSize::default(),
+        }
+    }
+
+    fn error(&self, e: ContactError) -> InteractionError {
+        InteractionError::Contact {
+            arc_m: self.rotated.s_c_m,
+            message: e.to_string(),
+        }
+    }
+}
+
+impl ContactLaw for NonHertzLaw<'_> {
+    fn name(&self) -> &'static str {
+        "nonhertz"
+    }
+
+    fn set_wheel_arc(&mut self, s_c_m: f64) -> Result<(), InteractionError> {
+        self.rotated.s_c_m = s_c_m;
+        self.rotated.memo.borrow_mut().clear();
+        Ok(())
+    }
+
+    fn evaluate(&mut self, approach_m: f64) -> Result<LawPoint, InteractionError> {
+        let sol = match self.solver.solve_approach(&self.rotated, approach_m) {
+            Ok(sol) => sol,
+            Err(e) => return Err(self.error(e)),
+        };
+        self.patch = if sol.force_n > 0.0 {
+            PatchSize {
+                area_m2: sol.area_m2,
+                length_m: sol.x_max_m - sol.x_min_m,
+                width_m: sol.y_max_m - sol.y_min_m,
+            }
+        } else {
+            PatchSize::default()
+        };
+        Ok(LawPoint {
+            force_n: sol.force_n,
+            stiffness_n_per_m: self.hertz.stiffness_n_per_m(sol.force_n),
+        })
+    }
+
+    fn patch(&self) -> Option<PatchSize> {
+        Some(self.patch)
+    }
+}
