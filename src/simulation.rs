@@ -183,13 +183,11 @@ impl Prepared {
                 source,
             };
             let mut law: Box<dyn ContactLaw> = match model {
-                ContactModel::Hertz => {
-                    Box::new(HertzLaw::new(this.hertz.clone(), &this.hertz_input))
-                }
+                ContactModel::Hertz => Box::new(HertzLaw::new(this.hertz, &this.hertz_input)),
                 ContactModel::NonHertz => Box::new(NonHertzLaw::new(
                     NonHertzSolver::from_scenario(&this.scenario)?,
                     &this.geometry,
-                    this.hertz.clone(),
+                    this.hertz,
                 )),
             };
             let s = &this.scenario;

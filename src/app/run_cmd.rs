@@ -144,10 +144,10 @@ pub fn run(opts: &RunOptions) -> Result<String> {
     let mut prepared = Prepared::new(scenario).context("preparing the simulation")?;
     let (_multi, bars) = progress_bars(&models, prepared.layout.steps);
     let histories = prepared.simulate(&models, &|model, n| {
-        if n % 256 == 0 {
-            if let Some(i) = models.iter().position(|m| *m == model) {
-                bars[i].set_position(n as u64);
-            }
+        if n % 256 == 0
+            && let Some(i) = models.iter().position(|m| *m == model)
+        {
+            bars[i].set_position(n as u64);
         }
     })?;
     bars.iter().for_each(ProgressBar::finish_and_clear);
