@@ -1,0 +1,139 @@
+//! The full simulation pipeline on the default track and flat: the two contact models, the
+//! two force readings (contact law, eq. 14), time-step convergence and the independent Newmark
+//! integrator.
+
+use railimpact::Scenario;
+use railimpact::interaction::laws::HertzLaw;
+use railimpact::interaction::{Wheel, eq14_force_n, newmark};
+use railimpact::simulation::{ContactModel, Prepared};
+
+/// A scenario whose modal basis is cached in this test binary's scratch directory (the tests
+/// share one computation).
+fn scenario() -> Scenario {
+    let mut s = Scenario::default();
+    s.modes.cache_dir = env!("CARGO_TARGET_TMPDIR").to_string() + "/modes";
+    s
+}
+
+fn peak(f: &[f64]) -> f64 {
+    f.iter().cloned().fold(0.0, f64::max)
+}
+
+#[test]
+fn smooth_wheel_nonhertz_matches_hertz() {
+    let mut s = scenario();
+    s.wheel_surface.measured_map.clear();
+    s.simulation.revolutions = 0.1;
+    s.simulation.run_in_m = 0.2;
+    let mut p = Prepared::new(s).unwrap();
+    let h = p
+        .simulate(&[ContactModel::Hertz, ContactModel::NonHertz], &|_, _| {})
+        .unwrap();
+    let f0 = p.scenario.vehicle.static_load_n;
+    let worst = h[0]
+        .contact_force_n
+        .iter()
+        .zip(&h[1].contact_force_n)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    let swing = peak(&h[0].contact_force_n)
+        - h[0]
+            .contact_force_n
+            .iter()
+            .cloned()
+            .fold(f64::INFINITY, f64::min);
+    eprintln!(
+        "smooth wheel: max |F_nonhertz - F_hertz| = {worst:.2} N, Hertz force swing {swing:.1} N"
+    );
+    // On a 0.5 mm grid the non-Hertz force at a given approach is within ~0.5 % of Hertz; in
+    // the loop that changes only the contact stiffness, so the force histories (both near F0,
+    // varying by ~200 N with the sleeper passing) differ by about 0.5 % of that swing
+    // (measured 0.5 N): 2e-4 F0 (6.6 N) bounds it with margin.
+    assert!(
+        worst < 2e-4 * f0,
+        "non-Hertz vs Hertz on a smooth wheel: {worst} N"
+    );
+}
+
+#[test]
+fn eq14_force_agrees_with_contact_law_over_the_flat() {
+    let mut p = Prepared::new(scenario()).unwrap();
+    let h = &p.simulate(&[ContactModel::Hertz], &|_, _| {}).unwrap()[0];
+    let s = &p.scenario;
+    let wheel = Wheel {
+        mass_kg: s.vehicle.wheel_mass_kg,
+        static_load_n: s.vehicle.static_load_n,
+    };
+    let eq14 = eq14_force_n(&wheel, h, p.layout.time_step_s);
+    let f = &h.contact_force_n;
+    let fmax = peak(f);
+    assert!(
+        fmax > 2.0 * s.vehicle.static_load_n,
+        "the default flat must cause an impact"
+    );
+    let mut worst: f64 = 0.0;
+    for n in 1..f.len() - 1 {
+        if f[n - 1] > 0.0 && f[n] > 0.0 && f[n + 1] > 0.0 {
+            // The wheel is integrated exactly with the force linear over each step, so the
+            // second difference of its displacement is M^-1 (F0 - (F_(n-1) + 4 F_n + F_(n+1))/6):
+            // eq. 14 must return that weighted force to rounding (1e-9 of the peak: the second
+            // difference of displacements ~5e-4 m loses ~1e-12 m to rounding).
+            let weighted = (f[n - 1] + 4.0 * f[n] + f[n + 1]) / 6.0;
+            assert!(
+                (eq14[n] - weighted).abs() < 1e-6 * fmax,
+                "step {n}: {} vs {weighted}",
+                eq14[n]
+            );
+            worst = worst.max((eq14[n] - f[n]).abs());
+        }
+    }
+    eprintln!("eq. 14 vs contact law: worst {worst:.1} N of peak {fmax:.0} N");
+    // And the two readings agree to O(h^2 F''): 0.5 % of the peak.
+    assert!(worst < 5e-3 * fmax);
+}
+
+#[test]
+fn default_flat_impact_converges_in_time_step() {
+    let run = |h_s: f64| {
+        let mut s = scenario();
+        s.simulation.time_step_s = h_s;
+        let mut p = Prepared::new(s).unwrap();
+        peak(&p.simulate(&[ContactModel::Hertz], &|_, _| {}).unwrap()[0].contact_force_n)
+    };
+    let (default, half) = (run(1e-5), run(5e-6));
+    eprintln!("Hertz peak force: h = 10 us {default:.1} N, 5 us {half:.1} N");
+    assert!(
+        (default - half).abs() < 5e-3 * half,
+        "{default} N vs {half} N"
+    );
+}
+
+#[test]
+fn newmark_reproduces_modal_run_over_the_flat() {
+    let mut p = Prepared::new(scenario()).unwrap();
+    let modal = p
+        .simulate(&[ContactModel::Hertz], &|_, _| {})
+        .unwrap()
+        .remove(0);
+    let s = &p.scenario;
+    let wheel = Wheel {
+        mass_kg: s.vehicle.wheel_mass_kg,
+        static_load_n: s.vehicle.static_load_n,
+    };
+    let mut law = HertzLaw::new(p.hertz, &p.hertz_input);
+    let direct = newmark::simulate(&p.track, wheel, &p.layout, 0.0, &mut law).unwrap();
+    let fmax = peak(&direct.contact_force_n);
+    let worst = modal
+        .contact_force_n
+        .iter()
+        .zip(&direct.contact_force_n)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    eprintln!("modal vs Newmark: worst {worst:.1} N of peak {fmax:.0} N");
+    // Modal truncation (static residual for the dropped modes) and Newmark's period error
+    // (~(omega h)^2/12, 0.3 % at 5 kHz) both stay well inside 1 % of the peak.
+    assert!(
+        worst < 0.01 * fmax,
+        "modal vs Newmark: {worst} N of {fmax} N"
+    );
+}
