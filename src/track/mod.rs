@@ -4,6 +4,7 @@
 
 pub mod analytic;
 pub mod assembly;
+pub mod banded;
 pub mod cache;
 pub mod element;
 pub mod mesh;

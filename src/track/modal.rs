@@ -24,8 +24,9 @@
 use super::TrackError;
 use super::assembly::{RailPoint, TrackModel};
 use crate::scenario::ModesConfig;
-use faer::linalg::triangular_solve::solve_lower_triangular_in_place;
-use faer::{Mat, MatRef, Par, Side, c64};
+use super::banded::BandedCholesky;
+use faer::{Mat, MatRef, Side, c64};
+use rayon::prelude::*;
 use std::f64::consts::PI;
 
 /// Largest relative residual ||K phi - omega^2 M phi|| / ||K phi|| accepted for a real mode.
@@ -62,19 +63,17 @@ pub(crate) fn sparse_times_dense(a: &faer::sparse::SparseColMat<usize, f64>, x: 
 /// Undamped mass-normalised modes up to `f_max_hz`: (frequencies in Hz, Phi n x m).
 fn real_modes(track: &TrackModel, f_max_hz: f64) -> Result<(Vec<f64>, Mat<f64>), TrackError> {
     let n = track.n_dof();
-    let m_dense = track.mass().to_dense();
-    let k_dense = track.stiffness().to_dense();
-    let d: Vec<f64> = (0..n).map(|i| 1.0 / m_dense[(i, i)].sqrt()).collect();
-    let ms = Mat::<f64>::from_fn(n, n, |i, j| d[i] * m_dense[(i, j)] * d[j]);
-    let mut ks = Mat::<f64>::from_fn(n, n, |i, j| d[i] * k_dense[(i, j)] * d[j]);
-    let llt = ms
-        .llt(Side::Lower)
-        .map_err(|e| TrackError::Eigen(format!("mass matrix not positive definite: {e:?}")))?;
-    let l = llt.L();
-    // X = L^{-1} Ks, then A = L^{-1} X^T = L^{-1} Ks L^{-T} (symmetric).
-    solve_lower_triangular_in_place(l, ks.as_mut(), Par::rayon(0));
-    let mut a = ks.transpose().to_owned();
-    solve_lower_triangular_in_place(l, a.as_mut(), Par::rayon(0));
+    // Whitening with the banded Cholesky factor of M: A = L^{-1} K L^{-T}.
+    let l = BandedCholesky::factor(track.mass())?;
+    let k = track.stiffness().to_dense();
+    let mut x: Vec<f64> = (0..n * n).map(|p| k[(p % n, p / n)]).collect();
+    x.par_chunks_mut(n).for_each(|col| l.solve_lower(col));
+    // Column j of X^T is row j of X.
+    let mut a_buf: Vec<f64> = (0..n * n).map(|p| x[(p / n) + (p % n) * n]).collect();
+    drop(x);
+    a_buf.par_chunks_mut(n).for_each(|col| l.solve_lower(col));
+    let a = Mat::<f64>::from_fn(n, n, |i, j| a_buf[i + j * n]);
+    drop(a_buf);
     let scale = (0..n).map(|i| a[(i, i)].abs()).fold(0.0, f64::max);
     let a = Mat::<f64>::from_fn(n, n, |i, j| 0.5 * (a[(i, j)] + a[(j, i)]) / scale);
     let evd = a
@@ -89,14 +88,11 @@ fn real_modes(track: &TrackModel, f_max_hz: f64) -> Result<(Vec<f64>, Mat<f64>),
         )));
     }
     let m = keep.len();
-    // Phi = D L^{-T} V.
-    let mut v = Mat::<f64>::from_fn(n, m, |i, j| evd.U()[(i, keep[j])]);
-    faer::linalg::triangular_solve::solve_upper_triangular_in_place(
-        l.transpose(),
-        v.as_mut(),
-        Par::rayon(0),
-    );
-    let phi = Mat::<f64>::from_fn(n, m, |i, j| d[i] * v[(i, j)]);
+    // Phi = L^{-T} V: mass-normalised.
+    let u = evd.U();
+    let mut v: Vec<f64> = (0..n * m).map(|p| u[(p % n, keep[p / n])]).collect();
+    v.par_chunks_mut(n).for_each(|col| l.solve_upper_transposed(col));
+    let phi = Mat::<f64>::from_fn(n, m, |i, j| v[i + j * n]);
     let mut freqs = Vec::with_capacity(m);
     let kphi = sparse_times_dense(track.stiffness(), phi.as_ref());
     let mphi = sparse_times_dense(track.mass(), phi.as_ref());
