@@ -95,3 +95,17 @@ fn missing_file_names_the_path() {
     let err = Scenario::load(std::path::Path::new("/nonexistent/track.toml")).unwrap_err();
     assert!(err.to_string().contains("/nonexistent/track.toml"));
 }
+
+/// Track-section checks added with the track model: odd bay counts, slivers of pad and a
+/// modal basis that does not cover the mesh's frequency range are refused with their key.
+#[test]
+fn track_sections_refuse_inconsistent_values() {
+    for (text, key) in [
+        ("[mesh]\nbays = 61", "mesh.bays"),
+        ("[support]\npad_width_m = 0.0004", "support.pad_width_m"),
+        ("[modes]\nmax_frequency_hz = 3000.0", "modes.max_frequency_hz"),
+    ] {
+        let err = Scenario::from_toml_str(text, "test").expect_err(text).to_string();
+        assert!(err.contains(key), "{text}: {err}");
+    }
+}

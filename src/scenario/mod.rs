@@ -181,6 +181,7 @@ impl Scenario {
         self.support.validate()?;
         self.mesh.validate(&self.rail, &self.support)?;
         self.modes.validate()?;
+        self.modes.validate_against(&self.mesh)?;
         self.wheel_surface.validate(&self.vehicle)?;
         self.profiles.validate()?;
         self.contact.validate()?;

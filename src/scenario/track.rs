@@ -94,6 +94,10 @@ impl RailConfig {
     }
 }
 
+/// Smallest non-zero pad width in m: the pad's edges are mesh nodes, so a narrower pad would
+/// create elements whose shear parameter 12 EI / (kappa G A l^2) exceeds ~1e5.
+pub const MIN_PAD_WIDTH_M: f64 = 1e-3;
+
 /// Discrete supports: rail pad, half sleeper, ballast (one set per sleeper).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -135,6 +139,16 @@ impl SupportConfig {
         positive("support.pad_stiffness_n_per_m", self.pad_stiffness_n_per_m)?;
         non_negative("support.pad_damping_n_s_per_m", self.pad_damping_n_s_per_m)?;
         non_negative("support.pad_width_m", self.pad_width_m)?;
+        if self.pad_width_m > 0.0 && self.pad_width_m < MIN_PAD_WIDTH_M {
+            return Err(ScenarioError::invalid(
+                "support.pad_width_m",
+                self.pad_width_m,
+                format!(
+                    "0 (point support) or at least {MIN_PAD_WIDTH_M} m (the elements under a \
+                     narrower pad would be ill-conditioned)"
+                ),
+            ));
+        }
         if self.pad_width_m >= self.sleeper_spacing_m {
             return Err(ScenarioError::invalid(
                 "support.pad_width_m",
@@ -224,6 +238,13 @@ impl MeshConfig {
                 "at least 10 bays (end reflections otherwise reach the wheel region)",
             ));
         }
+        if self.bays % 2 != 0 {
+            return Err(ScenarioError::invalid(
+                "mesh.bays",
+                self.bays,
+                "an even number (the track is symmetric about the mid-span point x = 0)",
+            ));
+        }
         positive("mesh.element_length_m", self.element_length_m)?;
         positive("mesh.coarse_element_length_m", self.coarse_element_length_m)?;
         non_negative("mesh.fine_zone_half_length_m", self.fine_zone_half_length_m)?;
@@ -264,7 +285,10 @@ impl MeshConfig {
 #[serde(deny_unknown_fields, default)]
 pub struct ModesConfig {
     /// Keep the modes with natural frequency up to this value in Hz; the static (residual)
-    /// flexibility of the dropped modes is added back at the contact point.
+    /// flexibility of the dropped modes is added back at the contact point. The default,
+    /// twice the mesh's 5 kHz, keeps the modal receptance within 0.2 % of the direct one up to
+    /// 1.6 kHz and 6 % at 5 kHz, with a cold decomposition of a few seconds; 20 kHz keeps
+    /// nearly all modes of the default mesh (about 3x slower).
     pub max_frequency_hz: f64,
     /// Reuse a cached modal basis when the track parameters' hash matches.
     pub cache: bool,
@@ -275,7 +299,7 @@ pub struct ModesConfig {
 impl Default for ModesConfig {
     fn default() -> Self {
         Self {
-            max_frequency_hz: 20_000.0,
+            max_frequency_hz: 10_000.0,
             cache: true,
             cache_dir: String::new(),
         }
@@ -285,5 +309,17 @@ impl Default for ModesConfig {
 impl ModesConfig {
     pub(crate) fn validate(&self) -> Validation {
         positive("modes.max_frequency_hz", self.max_frequency_hz)
+    }
+
+    /// The modal basis must cover the frequency range the mesh is built for.
+    pub(crate) fn validate_against(&self, mesh: &MeshConfig) -> Validation {
+        if self.max_frequency_hz < mesh.max_frequency_hz {
+            return Err(ScenarioError::invalid(
+                "modes.max_frequency_hz",
+                self.max_frequency_hz,
+                format!(">= mesh.max_frequency_hz = {} Hz", mesh.max_frequency_hz),
+            ));
+        }
+        Ok(())
     }
 }

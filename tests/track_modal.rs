@@ -1,0 +1,142 @@
+//! Complex modes: orthogonality in the full state space, modal vs direct receptance, and the
+//! on-disk cache (hit, corruption, bypass). A shorter track (20 bays) keeps the decomposition
+//! well under a second; the method is the same as for the default track.
+
+use faer::c64;
+use railimpact::Scenario;
+use railimpact::track::{CacheStatus, ModalBasis, TrackModel, cache, cache_key, receptance_direct};
+
+fn small_scenario(cache_dir: &str) -> Scenario {
+    let mut s = Scenario::default();
+    s.mesh.bays = 20;
+    s.mesh.fine_zone_half_length_m = 1.0;
+    s.modes.max_frequency_hz = 10_000.0;
+    s.modes.cache_dir = cache_dir.to_string();
+    s
+}
+
+/// x^T A y for sparse A and complex vectors (unconjugated transpose).
+fn form(a: &faer::sparse::SparseColMat<usize, f64>, x: &[c64], y: &[c64]) -> c64 {
+    let a = a.as_ref();
+    let mut s = c64::new(0.0, 0.0);
+    for j in 0..a.ncols() {
+        for (&i, &v) in a.row_idx_of_col_raw(j).iter().zip(a.val_of_col(j)) {
+            s += x[i] * y[j] * v;
+        }
+    }
+    s
+}
+
+/// P^T A_T P and P^T B_T P are diagonal with a_k = 1, b_k = -lambda_k, using the full FE
+/// matrices (A_T = [[C, M], [M, 0]], B_T = [[K, 0], [0, -M]], P_k = [p_k; lambda_k p_k]):
+/// a_jk = p_j^T C p_k + (lambda_j + lambda_k) p_j^T M p_k, b_jk = p_j^T K p_k
+/// - lambda_j lambda_k p_j^T M p_k. Off-diagonal terms below 1e-7 of sqrt(|d_j d_k|) (the real
+/// modes satisfy their residual check to 1e-6 relative, the reduced eigenproblem to ~1e-12),
+/// checked on 40 modes spread over the spectrum.
+#[test]
+fn complex_modes_are_orthogonal() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let s = small_scenario(&dir.path().display().to_string());
+    let track = TrackModel::from_scenario(&s).expect("track");
+    let basis = ModalBasis::compute(&track, &s.modes).expect("modes");
+    let n = basis.n_modes();
+    let lam = basis.eigenvalues();
+    let p = basis.modes();
+    let picks: Vec<usize> = (0..40).map(|i| i * (n - 1) / 39).collect();
+    let col = |k: usize| (0..track.n_dof()).map(|i| p[(i, k)]).collect::<Vec<c64>>();
+    let cols: Vec<Vec<c64>> = picks.iter().map(|&k| col(k)).collect();
+    let mut a = vec![vec![c64::new(0.0, 0.0); picks.len()]; picks.len()];
+    let mut b = a.clone();
+    for (x, &j) in picks.iter().enumerate() {
+        for (y, &k) in picks.iter().enumerate() {
+            let m = form(track.mass(), &cols[x], &cols[y]);
+            a[x][y] = form(track.damping(), &cols[x], &cols[y]) + (lam[j] + lam[k]) * m;
+            b[x][y] = form(track.stiffness(), &cols[x], &cols[y]) - lam[j] * lam[k] * m;
+        }
+    }
+    for (x, &j) in picks.iter().enumerate() {
+        assert!((a[x][x] - c64::new(1.0, 0.0)).norm() < 1e-7, "a_{j} = {}", a[x][x]);
+        assert!((b[x][x] + lam[j]).norm() < 1e-7 * lam[j].norm(), "b_{j}");
+        for y in 0..picks.len() {
+            if x != y {
+                let sa = (a[x][x] * a[y][y]).norm().sqrt();
+                let sb = (b[x][x] * b[y][y]).norm().sqrt();
+                assert!(a[x][y].norm() < 1e-7 * sa, "a[{x}][{y}] = {}", a[x][y]);
+                assert!(b[x][y].norm() < 1e-7 * sb, "b[{x}][{y}] = {}", b[x][y]);
+            }
+        }
+    }
+    // Conjugate pairs next to each other, decaying modes only.
+    assert!(lam.iter().all(|l| l.re < 0.0));
+}
+
+/// The mode sum with residual flexibility reproduces the direct FE receptance, 50 Hz – 5 kHz,
+/// at three rail points. The dropped modes (above the cutoff f_c) are represented by their
+/// static flexibility only; the error of that is their missing dynamic part, of relative order
+/// (f/f_c)^2. Asserted: error < 0.3 (f/f_c)^2 + 1e-4, for f_c = 10 kHz (default; measured
+/// 1e-4 at 1 kHz, 1.7e-3 at 1.6 kHz, 6 % at 5 kHz) and f_c = 20 kHz (four times smaller
+/// bound), which shows the convergence in the cutoff.
+#[test]
+fn modal_receptance_matches_direct() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let mut s = small_scenario(&dir.path().display().to_string());
+    let track = TrackModel::from_scenario(&s).expect("track");
+    let freqs: Vec<f64> = (0..30).map(|i| 50.0 * 100f64.powf(i as f64 / 29.0)).collect();
+    for fc in [10_000.0, 20_000.0] {
+        s.modes.max_frequency_hz = fc;
+        let basis = ModalBasis::compute(&track, &s.modes).expect("modes");
+        for x in [0.0, 0.33, 0.1] {
+            let direct = receptance_direct(&track, x, &freqs).expect("direct");
+            for (i, &f) in freqs.iter().enumerate() {
+                let modal = basis.receptance(&track, x, x, f);
+                let err = (modal - direct[i]).norm() / direct[i].norm();
+                let tol = 0.3 * (f / fc).powi(2) + 1e-4;
+                assert!(err < tol, "f_c {fc}, x = {x}, {f:.0} Hz: relative error {err:.2e}");
+            }
+        }
+    }
+    let basis = ModalBasis::compute(&track, &s.modes).expect("modes");
+    // Transfer receptance (reciprocal: same value with the points swapped).
+    let h12 = basis.receptance(&track, 0.0, 0.33, 300.0);
+    let h21 = basis.receptance(&track, 0.33, 0.0, 300.0);
+    assert!((h12 - h21).norm() < 1e-10 * h12.norm());
+    let direct = railimpact::track::receptance::transfer_receptance_direct(&track, &[(0.0, 0.33)], &[300.0])
+        .expect("direct");
+    assert!((h12 - direct[0][0]).norm() < 1e-3 * h12.norm());
+}
+
+/// Second load is a cache hit with an identical basis; a corrupted file is detected
+/// (checksum) and recomputed; `cache = false` bypasses the cache; `clear` removes the file.
+#[test]
+fn modal_cache_round_trip_and_corruption() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let mut s = small_scenario(&dir.path().display().to_string());
+    s.modes.max_frequency_hz = 3000.0;
+    let track = TrackModel::from_scenario(&s).expect("track");
+    let key = cache_key(&s);
+    let (first, st1) = ModalBasis::load_or_compute(&track, &s.modes, &key).expect("first");
+    let path = match st1 {
+        CacheStatus::Stored(p) => p,
+        other => panic!("expected Stored, got {other:?}"),
+    };
+    let (second, st2) = ModalBasis::load_or_compute(&track, &s.modes, &key).expect("second");
+    assert_eq!(st2, CacheStatus::Hit(path.clone()));
+    assert_eq!(first, second, "cache must restore the exact f64 bits");
+    // Flip one byte in the middle of the payload.
+    let mut bytes = std::fs::read(&path).expect("read");
+    let mid = bytes.len() / 2;
+    bytes[mid] ^= 0x55;
+    std::fs::write(&path, &bytes).expect("write");
+    let (third, st3) = ModalBasis::load_or_compute(&track, &s.modes, &key).expect("third");
+    assert!(matches!(st3, CacheStatus::Replaced(_, ref r) if r.contains("checksum")), "{st3:?}");
+    assert_eq!(first, third);
+    // A different track gets a different key.
+    let mut other = s.clone();
+    other.support.pad_stiffness_n_per_m *= 1.01;
+    assert_ne!(cache_key(&other), key);
+    s.modes.cache = false;
+    let (_, st4) = ModalBasis::load_or_compute(&track, &s.modes, &key).expect("bypass");
+    assert_eq!(st4, CacheStatus::Disabled);
+    assert_eq!(cache::clear(dir.path()).expect("clear"), 1);
+    assert!(!path.exists());
+}
