@@ -2,3 +2,5 @@
 //! its outputs through [`crate::output`]. The CLI parsing itself lives in `main.rs`.
 
 pub mod scenario_cmd;
+pub mod receptance_cmd;
+pub mod cache_cmd;

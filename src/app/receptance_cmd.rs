@@ -1,0 +1,148 @@
+//! `railimpact receptance`: direct frequency-domain driving-point receptances of the track at
+//! mid-span and over a sleeper, as `receptance.csv` (long format) and `receptance.png`/`.svg`.
+
+use crate::Scenario;
+use crate::output::atomic::write_atomic;
+use crate::output::plot::{Axis, LineChart, Series};
+use crate::track::{TrackModel, receptance_direct_multi};
+use anyhow::{Context, Result, bail};
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+/// Exact CSV header of `receptance.csv`.
+pub const CSV_HEADER: &str =
+    "frequency_hz,location,x_m,real_m_per_n,imag_m_per_n,magnitude_m_per_n";
+
+/// The frequency grid and output directory of a receptance run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReceptanceOptions {
+    /// Output directory (created if needed).
+    pub out_dir: PathBuf,
+    /// Lowest frequency in Hz.
+    pub fmin_hz: f64,
+    /// Highest frequency in Hz.
+    pub fmax_hz: f64,
+    /// Number of log-spaced frequencies.
+    pub points: usize,
+}
+
+impl Default for ReceptanceOptions {
+    fn default() -> Self {
+        Self {
+            out_dir: PathBuf::from("railimpact-out"),
+            fmin_hz: 50.0,
+            fmax_hz: 5000.0,
+            points: 400,
+        }
+    }
+}
+
+/// What a receptance run produced.
+#[derive(Debug, Clone)]
+pub struct ReceptanceReport {
+    /// Files written.
+    pub files: Vec<PathBuf>,
+    /// Number of FE DOFs.
+    pub n_dof: usize,
+    /// Time to assemble the track.
+    pub assembly: Duration,
+    /// Time of the frequency sweep (all locations).
+    pub sweep: Duration,
+}
+
+/// `points` log-spaced frequencies from `fmin` to `fmax` (Hz).
+pub fn log_frequencies(fmin_hz: f64, fmax_hz: f64, points: usize) -> Vec<f64> {
+    if points == 1 {
+        return vec![fmin_hz];
+    }
+    (0..points)
+        .map(|i| fmin_hz * (fmax_hz / fmin_hz).powf(i as f64 / (points - 1) as f64))
+        .collect()
+}
+
+/// Run the command: load the scenario (or the default), sweep, write CSV and plots.
+pub fn run(scenario_path: Option<&Path>, opts: &ReceptanceOptions) -> Result<ReceptanceReport> {
+    let scenario = Scenario::load_or_default(scenario_path)?;
+    if !(opts.fmin_hz.is_finite() && opts.fmin_hz > 0.0) {
+        bail!("--fmin must be a finite frequency > 0 Hz, got {}", opts.fmin_hz);
+    }
+    if !(opts.fmax_hz.is_finite() && opts.fmax_hz > opts.fmin_hz) {
+        bail!("--fmax must be finite and above --fmin = {} Hz, got {}", opts.fmin_hz, opts.fmax_hz);
+    }
+    if opts.fmax_hz > scenario.mesh.max_frequency_hz {
+        bail!(
+            "--fmax = {} Hz exceeds mesh.max_frequency_hz = {} Hz, the range the mesh is built \
+             for: raise mesh.max_frequency_hz (and refine the mesh) in the scenario",
+            opts.fmax_hz,
+            scenario.mesh.max_frequency_hz
+        );
+    }
+    if opts.points < 2 {
+        bail!("--points must be at least 2, got {}", opts.points);
+    }
+    let t0 = Instant::now();
+    let track = TrackModel::from_scenario(&scenario)?;
+    let assembly = t0.elapsed();
+    let sleeper_x = track
+        .sleeper_x_m()
+        .iter()
+        .copied()
+        .filter(|&x| x >= 0.0)
+        .fold(f64::INFINITY, f64::min);
+    let locations = [("midspan", 0.0), ("sleeper", sleeper_x)];
+    let freqs = log_frequencies(opts.fmin_hz, opts.fmax_hz, opts.points);
+    let t1 = Instant::now();
+    let xs: Vec<f64> = locations.iter().map(|l| l.1).collect();
+    let r = receptance_direct_multi(&track, &xs, &freqs)?;
+    let sweep = t1.elapsed();
+
+    let csv_path = opts.out_dir.join("receptance.csv");
+    write_atomic(&csv_path, |out| {
+        let mut w = csv::Writer::from_writer(out);
+        w.write_record(CSV_HEADER.split(','))?;
+        for (i, f) in freqs.iter().enumerate() {
+            for (j, (name, x)) in locations.iter().enumerate() {
+                let z = r[i][j];
+                w.write_record([
+                    format!("{f}"),
+                    name.to_string(),
+                    format!("{x}"),
+                    format!("{:e}", z.re),
+                    format!("{:e}", z.im),
+                    format!("{:e}", z.norm()),
+                ])?;
+            }
+        }
+        w.flush()?;
+        Ok(())
+    })?;
+    let chart = LineChart {
+        title: "Track driving-point receptance (direct FE solution)".into(),
+        x: Axis::log("frequency (Hz)"),
+        y: Axis::log("receptance magnitude (m/N)"),
+        series: locations
+            .iter()
+            .enumerate()
+            .map(|(j, (name, x))| {
+                Series::line(
+                    format!("{name} (x = {x} m)"),
+                    freqs.clone(),
+                    r.iter().map(|row| row[j].norm()).collect(),
+                )
+            })
+            .collect(),
+    };
+    chart
+        .save_png_and_svg(&opts.out_dir, "receptance")
+        .context("plotting the receptance")?;
+    Ok(ReceptanceReport {
+        files: vec![
+            csv_path,
+            opts.out_dir.join("receptance.png"),
+            opts.out_dir.join("receptance.svg"),
+        ],
+        n_dof: track.n_dof(),
+        assembly,
+        sweep,
+    })
+}

@@ -1,0 +1,100 @@
+//! `railimpact cache` (where the modal cache is, clear it) and `railimpact modes` (compute or
+//! load the complex modal basis of the track and write its eigenvalues).
+
+use crate::Scenario;
+use crate::output::atomic::write_atomic;
+use crate::track::cache::{cache_dir, cache_file, clear};
+use crate::track::{CacheStatus, ModalBasis, TrackModel, cache_key};
+use anyhow::{Context, Result};
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+/// The scenario with `modes.cache_dir` resolved against the scenario file's directory and
+/// caching switched off when `no_cache` is set (the global `--no-cache` flag).
+pub fn scenario_for_modes(path: Option<&Path>, no_cache: bool) -> Result<Scenario> {
+    let mut s = Scenario::load_or_default(path)?;
+    if !s.modes.cache_dir.is_empty() {
+        s.modes.cache_dir = s.resolve_path(&s.modes.cache_dir).display().to_string();
+    }
+    if no_cache {
+        s.modes.cache = false;
+    }
+    Ok(s)
+}
+
+/// The cache directory and this scenario's cache file, as text for `railimpact cache path`.
+pub fn path(scenario: Option<&Path>) -> Result<String> {
+    let s = scenario_for_modes(scenario, false)?;
+    let dir = cache_dir(&s.modes).context("no cache directory: set modes.cache_dir or HOME")?;
+    Ok(format!(
+        "cache directory: {}\nthis scenario's modal basis: {}\n",
+        dir.display(),
+        cache_file(&dir, &cache_key(&s)).display()
+    ))
+}
+
+/// Remove all cached modal bases from the cache directory of the scenario; returns a message.
+pub fn clear_cache(scenario: Option<&Path>) -> Result<String> {
+    let s = scenario_for_modes(scenario, false)?;
+    let dir = cache_dir(&s.modes).context("no cache directory: set modes.cache_dir or HOME")?;
+    let n = clear(&dir)?;
+    Ok(format!("removed {n} cached modal basis file(s) from {}\n", dir.display()))
+}
+
+/// What `railimpact modes` did.
+#[derive(Debug, Clone)]
+pub struct ModesReport {
+    /// The CSV written.
+    pub file: PathBuf,
+    /// Number of complex modes.
+    pub n_modes: usize,
+    /// Number of FE DOFs.
+    pub n_dof: usize,
+    /// Cache outcome.
+    pub cache: CacheStatus,
+    /// Time to obtain the basis (decomposition or cache load).
+    pub elapsed: Duration,
+}
+
+/// Compute (or load from the cache) the modal basis and write `DIR/modes.csv` with columns
+/// `mode,frequency_hz,damping_ratio,real_per_s,imag_per_s`, sorted by frequency: one row per
+/// conjugate pair (the member with positive imaginary part) or real eigenvalue, where
+/// frequency_hz = |lambda| / (2 pi) and damping_ratio = -Re(lambda) / |lambda|.
+pub fn modes(scenario: Option<&Path>, out_dir: &Path, no_cache: bool) -> Result<ModesReport> {
+    let s = scenario_for_modes(scenario, no_cache)?;
+    let track = TrackModel::from_scenario(&s)?;
+    let t = Instant::now();
+    let (basis, cache) = ModalBasis::load_or_compute(&track, &s.modes, &cache_key(&s))?;
+    let elapsed = t.elapsed();
+    let file = out_dir.join("modes.csv");
+    write_atomic(&file, |out| {
+        let mut w = csv::Writer::from_writer(out);
+        w.write_record([
+            "mode",
+            "frequency_hz",
+            "damping_ratio",
+            "real_per_s",
+            "imag_per_s",
+        ])?;
+        let mut lam: Vec<_> = basis.eigenvalues().iter().filter(|l| l.im >= 0.0).collect();
+        lam.sort_by(|a, b| a.norm().total_cmp(&b.norm()));
+        for (row, l) in lam.iter().enumerate() {
+            w.write_record([
+                row.to_string(),
+                format!("{}", l.norm() / (2.0 * std::f64::consts::PI)),
+                format!("{}", -l.re / l.norm()),
+                format!("{}", l.re),
+                format!("{}", l.im),
+            ])?;
+        }
+        w.flush()?;
+        Ok(())
+    })?;
+    Ok(ModesReport {
+        file,
+        n_modes: basis.n_modes(),
+        n_dof: track.n_dof(),
+        cache,
+        elapsed,
+    })
+}
