@@ -10,6 +10,7 @@ fn small_scenario(cache_dir: &str) -> Scenario {
     let mut s = Scenario::default();
     s.mesh.bays = 20;
     s.mesh.fine_zone_half_length_m = 1.0;
+    s.mesh.absorbing_length_m = 3.0;
     s.modes.max_frequency_hz = 10_000.0;
     s.modes.cache_dir = cache_dir.to_string();
     s
@@ -112,6 +113,7 @@ fn modal_cache_round_trip_and_corruption() {
     let dir = tempfile::tempdir().expect("tempdir");
     let mut s = small_scenario(&dir.path().display().to_string());
     s.modes.max_frequency_hz = 3000.0;
+    s.mesh.max_frequency_hz = 3000.0;
     let track = TrackModel::from_scenario(&s).expect("track");
     let key = cache_key(&s);
     let (first, st1) = ModalBasis::load_or_compute(&track, &s.modes, &key).expect("first");

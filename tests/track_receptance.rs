@@ -106,51 +106,109 @@ fn pinned_pinned_resonance() {
     assert!((0.005..0.05).contains(&shift), "pad spreading shift {shift:+.4}");
 }
 
-/// Mesh convergence: halving every element length changes the receptance at both locations by
-/// less than 0.5 % from 50 Hz to 5 kHz (measured max 0.11 %, at 957 Hz). A rail loss factor of 0.1 is used so that waves
-/// reflected at the rail ends (which accumulate the far-field phase error of the coarse
-/// elements) are attenuated; the near-field discretisation is what is tested.
+/// The pinned–pinned peak of the mid-span receptance on a 0.2 Hz grid, 840–890 Hz:
+/// (frequency in Hz, magnitude in m/N).
+fn pinned_pinned_peak(s: &Scenario) -> (f64, f64) {
+    let f = lin(840.0, 890.0, 251);
+    let r = sweep(s, &[MID], &f);
+    let mag: Vec<f64> = r.iter().map(|v| v[0].norm()).collect();
+    let i = argmax(&mag);
+    (f[i], mag[i])
+}
+
+/// One-third-octave band levels of |receptance|^2 (dB re 1 m/N, energy average of 16
+/// log-spaced points per band) for bands 63 Hz – 4 kHz at mid-span and over the sleeper.
+fn band_levels(s: &Scenario) -> Vec<[f64; 2]> {
+    let centres: Vec<f64> = (-12..=6).map(|m| 1000.0 * 10f64.powf(m as f64 / 10.0)).collect();
+    let mut f = Vec::new();
+    for &c in &centres {
+        f.extend(log(c * 10f64.powf(-0.05), c * 10f64.powf(0.05), 16));
+    }
+    let r = sweep(s, &[MID, OVER_SLEEPER], &f);
+    (0..centres.len())
+        .map(|b| {
+            let mut out = [0.0; 2];
+            for (j, o) in out.iter_mut().enumerate() {
+                let e: f64 = (0..16).map(|i| r[16 * b + i][j].norm_sqr()).sum::<f64>() / 16.0;
+                *o = 10.0 * e.log10();
+            }
+            out
+        })
+        .collect()
+}
+
+/// Mesh convergence: halving every element length (default track, undamped rail) changes the
+/// receptance pointwise by less than 0.5 % below 700 Hz (measured 0.1 %), the
+/// pinned–pinned peak frequency by less than 0.2 % and its height by less than 3 % (measured
+/// 862.0 -> 861.6 Hz, +1.8 %), and the one-third-octave band levels 63 Hz – 4 kHz by less than
+/// 0.3 dB (measured max 0.08 dB). Pointwise above 1 kHz the undamped rail is sensitive near the stop-band edges of the
+/// periodic track (around 2.5 kHz a mesh change moves a deep mid-span dip by ~6 Hz and the
+/// pointwise change reaches 14 %); the band levels are the precision claimed there.
 #[test]
 fn mesh_convergence() {
     let mut s = Scenario::default();
-    s.rail.loss_factor = 0.1;
-    let f = log(50.0, 5000.0, 40);
+    let f = log(50.0, 700.0, 30);
     let base = sweep(&s, &[MID, OVER_SLEEPER], &f);
+    let (fp0, h0) = pinned_pinned_peak(&s);
+    let b0 = band_levels(&s);
     s.mesh.element_length_m /= 2.0;
     s.mesh.coarse_element_length_m /= 2.0;
     let fine = sweep(&s, &[MID, OVER_SLEEPER], &f);
+    let (fp1, h1) = pinned_pinned_peak(&s);
+    let b1 = band_levels(&s);
     for i in 0..f.len() {
         for j in 0..2 {
             let d = (fine[i][j] - base[i][j]).norm() / fine[i][j].norm();
             assert!(d < 5e-3, "{} Hz point {j}: {d:.2e}", f[i]);
         }
     }
+    assert!((fp0 / fp1 - 1.0).abs() < 2e-3, "peak {fp0} vs {fp1} Hz");
+    assert!((h0 / h1 - 1.0).abs() < 0.03, "peak height {h0:e} vs {h1:e}");
+    for (b, (x, y)) in b0.iter().zip(&b1).enumerate() {
+        for j in 0..2 {
+            assert!((x[j] - y[j]).abs() < 0.3, "band {b} point {j}: {:.2} dB", x[j] - y[j]);
+        }
+    }
 }
 
-/// Track-length convergence (undamped rail, the paper's case): 60 and 100 bays agree within
-/// 1 % below 600 Hz, where the pads and ballast absorb the waves within a few metres
-/// (measured < 1e-4). Above, the lightly damped rail carries waves to the ends and back: the
-/// end-reflection ripple measured between 60 and 100 bays is 18 % at the pinned–pinned peak
-/// (851 Hz), 4–15 % from 1.5 to 5 kHz; bounded here by 25 %. It decreases with length:
-/// the rms difference of 40 vs 100 bays is more than twice that of 60 vs 100.
+/// Track-length convergence of the default track (undamped rail, the paper's case, with the
+/// absorbing end zones): 60 and 100 bays agree pointwise within 1 % below 600 Hz, where pads
+/// and ballast absorb the waves within a few metres (measured < 1e-4); the pinned–pinned peak
+/// frequency is converged (within 0.3 %, measured 862 vs 863 Hz) but its height, set by waves
+/// that travel slowly and far, is +8.1 % for 60 bays vs 100 (100 bays is within 0.9 % of 140),
+/// asserted within 10 %; the band levels 63 Hz – 4 kHz agree within 0.3 dB (measured max
+/// 0.09 dB). Without the absorbing zones (plain finite rail) the largest band-level difference
+/// is more than twice as large (measured 0.27 dB; end-reflection ripple of 6–10 % pointwise
+/// from 1.5 to 5 kHz).
 #[test]
 fn track_length_convergence() {
-    let mut s = Scenario::default();
-    let f = log(50.0, 5000.0, 40);
-    s.mesh.bays = 100;
-    let long = sweep(&s, &[MID], &f);
-    s.mesh.bays = 60;
-    let base = sweep(&s, &[MID], &f);
-    s.mesh.bays = 40;
-    let short = sweep(&s, &[MID], &f);
-    let (mut sum60, mut sum40) = (0.0, 0.0);
+    let f = log(50.0, 600.0, 30);
+    let scenario = |bays: usize, absorbing: bool| {
+        let mut s = Scenario::default();
+        s.mesh.bays = bays;
+        if !absorbing {
+            s.mesh.absorbing_length_m = 0.0;
+        }
+        s
+    };
+    let long = sweep(&scenario(100, true), &[MID], &f);
+    let base = sweep(&scenario(60, true), &[MID], &f);
     for i in 0..f.len() {
-        let d60 = (base[i][0] - long[i][0]).norm() / long[i][0].norm();
-        let d40 = (short[i][0] - long[i][0]).norm() / long[i][0].norm();
-        sum60 += d60 * d60;
-        sum40 += d40 * d40;
-        let tol = if f[i] < 600.0 { 0.01 } else { 0.25 };
-        assert!(d60 < tol, "{} Hz: 60 vs 100 bays differ by {d60:.3}", f[i]);
+        let d = (base[i][0] - long[i][0]).norm() / long[i][0].norm();
+        assert!(d < 0.01, "{:.0} Hz: 60 vs 100 bays differ by {d:.4}", f[i]);
     }
-    assert!(sum60 < 0.5 * sum40, "rms difference 60 bays {sum60:.3e} vs 40 bays {sum40:.3e}");
+    let (fp60, h60) = pinned_pinned_peak(&scenario(60, true));
+    let (fp100, h100) = pinned_pinned_peak(&scenario(100, true));
+    assert!((fp60 / fp100 - 1.0).abs() < 3e-3, "peak {fp60} vs {fp100} Hz");
+    assert!((h60 / h100 - 1.0).abs() < 0.10, "peak height {h60:e} vs {h100:e}");
+    let max_diff = |a: &[[f64; 2]], b: &[[f64; 2]]| {
+        a.iter()
+            .zip(b)
+            .map(|(x, y)| (x[0] - y[0]).abs().max((x[1] - y[1]).abs()))
+            .fold(0.0, f64::max)
+    };
+    let absorbed = max_diff(&band_levels(&scenario(60, true)), &band_levels(&scenario(100, true)));
+    let plain = max_diff(&band_levels(&scenario(60, false)), &band_levels(&scenario(100, false)));
+    assert!(absorbed < 0.3, "band levels 60 vs 100 bays: {absorbed:.2} dB");
+    assert!(plain > 2.0 * absorbed, "band levels: plain {plain:.2} dB, absorbing {absorbed:.2} dB");
 }

@@ -200,6 +200,16 @@ pub struct MeshConfig {
     pub coarse_element_length_m: f64,
     /// Boundary condition at both rail ends.
     pub end_condition: EndCondition,
+    /// Length in m of the absorbing zone at each rail end (0 = a plain finite rail). Over the
+    /// zone the rail carries a viscous damping per length rho A gamma(x), with
+    /// gamma = `absorbing_damping_per_s` (d / L_a)^2 rising from 0 at the zone's inner edge to
+    /// its peak at the rail end (d = distance into the zone), so that waves leaving the wheel
+    /// region are absorbed instead of reflected.
+    pub absorbing_length_m: f64,
+    /// Peak mass-proportional damping rate gamma_max in 1/s at the rail ends. The defaults
+    /// (8 m, 4000 1/s) cut the end-reflection ripple of the receptance at the track centre from
+    /// ~10 % to < 0.2 % between 1.3 and 5 kHz (60 vs 100 bays); README "Track model".
+    pub absorbing_damping_per_s: f64,
     /// Highest frequency in Hz the model must represent; the mesh is refused when its longest
     /// element exceeds a tenth of the bending wavelength at this frequency.
     pub max_frequency_hz: f64,
@@ -213,6 +223,8 @@ impl Default for MeshConfig {
             fine_zone_half_length_m: 2.5,
             coarse_element_length_m: 0.055,
             end_condition: EndCondition::Free,
+            absorbing_length_m: 8.0,
+            absorbing_damping_per_s: 4000.0,
             max_frequency_hz: 5000.0,
         }
     }
@@ -269,6 +281,18 @@ impl MeshConfig {
             ));
         }
         let half_track = 0.5 * self.bays as f64 * support.sleeper_spacing_m;
+        non_negative("mesh.absorbing_length_m", self.absorbing_length_m)?;
+        non_negative("mesh.absorbing_damping_per_s", self.absorbing_damping_per_s)?;
+        if self.absorbing_length_m > half_track - self.fine_zone_half_length_m {
+            return Err(ScenarioError::invalid(
+                "mesh.absorbing_length_m",
+                self.absorbing_length_m,
+                format!(
+                    "at most half the track length minus the fine zone, {} m",
+                    half_track - self.fine_zone_half_length_m
+                ),
+            ));
+        }
         if self.fine_zone_half_length_m > half_track {
             return Err(ScenarioError::invalid(
                 "mesh.fine_zone_half_length_m",

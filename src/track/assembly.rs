@@ -155,6 +155,30 @@ impl TrackModel {
                 }
             }
         }
+        // Absorbing end zones: consistent viscous damping rho A gamma(x) over the rail.
+        let half_track = 0.5 * s.mesh.bays as f64 * sup.sleeper_spacing_m;
+        let (la, gmax) = (s.mesh.absorbing_length_m, s.mesh.absorbing_damping_per_s);
+        if la > 0.0 && gmax > 0.0 {
+            let inner = half_track - la;
+            for (e, el) in elements.iter().enumerate() {
+                let (xa, xb) = (mesh.node_x_m[e], mesh.node_x_m[e + 1]);
+                if xa.abs().max(xb.abs()) <= inner {
+                    continue;
+                }
+                let d = elem_dofs(e);
+                for &(xi, wq) in &super::element::GAUSS4 {
+                    let x = xa + xi * (xb - xa);
+                    let depth = ((x.abs() - inner) / la).max(0.0);
+                    let c = el.rho_a_kg_m * gmax * depth * depth * wq * el.length_m;
+                    let nw = el.shape_w(xi);
+                    for i in 0..4 {
+                        for j in 0..4 {
+                            push(&mut t.damping, d[i], d[j], c * nw[i] * nw[j]);
+                        }
+                    }
+                }
+            }
+        }
         for (s_idx, &sd) in sleeper_dof.iter().enumerate() {
             let sd = Some(sd);
             let (kp, cp) = (sup.pad_stiffness_n_per_m, sup.pad_damping_n_s_per_m);

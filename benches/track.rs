@@ -1,0 +1,37 @@
+//! Track benchmarks: assembly, one 400-frequency direct receptance sweep (2 locations), the
+//! modal decomposition cold and from the on-disk cache, all for the default scenario.
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use railimpact::Scenario;
+use railimpact::app::receptance_cmd::log_frequencies;
+use railimpact::track::{ModalBasis, TrackModel, cache_key, receptance_direct_multi};
+use std::hint::black_box;
+
+fn track(c: &mut Criterion) {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let mut s = Scenario::default();
+    s.modes.cache_dir = dir.path().display().to_string();
+    let model = TrackModel::from_scenario(&s).expect("track");
+    let freqs = log_frequencies(50.0, 5000.0, 400);
+    c.bench_function("track/assembly", |b| {
+        b.iter(|| TrackModel::from_scenario(black_box(&s)).expect("track"))
+    });
+    c.bench_function("track/receptance_400_freqs_2_points", |b| {
+        b.iter(|| receptance_direct_multi(&model, black_box(&[0.0, 0.33]), &freqs).expect("sweep"))
+    });
+    let key = cache_key(&s);
+    // Fill the cache once, then time loads.
+    ModalBasis::load_or_compute(&model, &s.modes, &key).expect("modes");
+    c.bench_function("track/modes_from_cache", |b| {
+        b.iter(|| ModalBasis::load_or_compute(&model, &s.modes, black_box(&key)).expect("hit"))
+    });
+    let mut g = c.benchmark_group("track/modes_cold");
+    g.sample_size(10);
+    g.bench_function("default", |b| {
+        b.iter(|| ModalBasis::compute(&model, black_box(&s.modes)).expect("modes"))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, track);
+criterion_main!(benches);
