@@ -118,7 +118,10 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 print!("{}", railimpact::app::cache_cmd::path(scenario.as_deref())?);
             }
             CacheAction::Clear { scenario } => {
-                print!("{}", railimpact::app::cache_cmd::clear_cache(scenario.as_deref())?);
+                print!(
+                    "{}",
+                    railimpact::app::cache_cmd::clear_cache(scenario.as_deref())?
+                );
             }
         },
     }

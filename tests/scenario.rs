@@ -103,9 +103,14 @@ fn track_sections_refuse_inconsistent_values() {
     for (text, key) in [
         ("[mesh]\nbays = 61", "mesh.bays"),
         ("[support]\npad_width_m = 0.0004", "support.pad_width_m"),
-        ("[modes]\nmax_frequency_hz = 3000.0", "modes.max_frequency_hz"),
+        (
+            "[modes]\nmax_frequency_hz = 3000.0",
+            "modes.max_frequency_hz",
+        ),
     ] {
-        let err = Scenario::from_toml_str(text, "test").expect_err(text).to_string();
+        let err = Scenario::from_toml_str(text, "test")
+            .expect_err(text)
+            .to_string();
         assert!(err.contains(key), "{text}: {err}");
     }
 }

@@ -35,9 +35,9 @@ fn element_matrices_are_symmetric() {
         let el = rail_element(l);
         for m in [el.stiffness(), el.mass()] {
             let scale = m.iter().flatten().fold(0.0f64, |a, v| a.max(v.abs()));
-            for i in 0..4 {
-                for j in 0..4 {
-                    assert!((m[i][j] - m[j][i]).abs() <= 1e-14 * scale);
+            for (i, row) in m.iter().enumerate() {
+                for (j, v) in row.iter().enumerate() {
+                    assert!((v - m[j][i]).abs() <= 1e-14 * scale);
                 }
             }
         }
@@ -132,7 +132,11 @@ fn bubble_flexibility_clamped_clamped_midpoint() {
         ..el
     };
     let bending = a.powi(3) * bb.powi(3) / (3.0 * el.ei_n_m2 * l.powi(3));
-    assert!((eb.bubble_flexibility_m_per_n(xi) / bending - 1.0).abs() < 1e-6, "{} {bending}", eb.bubble_flexibility_m_per_n(xi));
+    assert!(
+        (eb.bubble_flexibility_m_per_n(xi) / bending - 1.0).abs() < 1e-6,
+        "{} {bending}",
+        eb.bubble_flexibility_m_per_n(xi)
+    );
     let shear_beam = TimoshenkoElement {
         ei_n_m2: el.ei_n_m2 * 1e8,
         ..el

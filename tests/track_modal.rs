@@ -20,9 +20,9 @@ fn small_scenario(cache_dir: &str) -> Scenario {
 fn form(a: &faer::sparse::SparseColMat<usize, f64>, x: &[c64], y: &[c64]) -> c64 {
     let a = a.as_ref();
     let mut s = c64::new(0.0, 0.0);
-    for j in 0..a.ncols() {
+    for (j, &yj) in y.iter().enumerate().take(a.ncols()) {
         for (&i, &v) in a.row_idx_of_col_raw(j).iter().zip(a.val_of_col(j)) {
-            s += x[i] * y[j] * v;
+            s += x[i] * yj * v;
         }
     }
     s
@@ -30,8 +30,8 @@ fn form(a: &faer::sparse::SparseColMat<usize, f64>, x: &[c64], y: &[c64]) -> c64
 
 /// P^T A_T P and P^T B_T P are diagonal with a_k = 1, b_k = -lambda_k, using the full FE
 /// matrices (A_T = [[C, M], [M, 0]], B_T = [[K, 0], [0, -M]], P_k = [p_k; lambda_k p_k]):
-/// a_jk = p_j^T C p_k + (lambda_j + lambda_k) p_j^T M p_k, b_jk = p_j^T K p_k
-/// - lambda_j lambda_k p_j^T M p_k. Off-diagonal terms below 1e-7 of sqrt(|d_j d_k|) (the real
+/// a_jk = p_j^T C p_k + (lambda_j + lambda_k) p_j^T M p_k and
+/// b_jk = p_j^T K p_k - lambda_j lambda_k p_j^T M p_k. Off-diagonal terms below 1e-7 of sqrt(|d_j d_k|) (the real
 /// modes satisfy their residual check to 1e-6 relative, the reduced eigenproblem to ~1e-12),
 /// checked on 40 modes spread over the spectrum.
 #[test]
@@ -56,7 +56,11 @@ fn complex_modes_are_orthogonal() {
         }
     }
     for (x, &j) in picks.iter().enumerate() {
-        assert!((a[x][x] - c64::new(1.0, 0.0)).norm() < 1e-7, "a_{j} = {}", a[x][x]);
+        assert!(
+            (a[x][x] - c64::new(1.0, 0.0)).norm() < 1e-7,
+            "a_{j} = {}",
+            a[x][x]
+        );
         assert!((b[x][x] + lam[j]).norm() < 1e-7 * lam[j].norm(), "b_{j}");
         for y in 0..picks.len() {
             if x != y {
@@ -82,7 +86,9 @@ fn modal_receptance_matches_direct() {
     let dir = tempfile::tempdir().expect("tempdir");
     let mut s = small_scenario(&dir.path().display().to_string());
     let track = TrackModel::from_scenario(&s).expect("track");
-    let freqs: Vec<f64> = (0..30).map(|i| 50.0 * 100f64.powf(i as f64 / 29.0)).collect();
+    let freqs: Vec<f64> = (0..30)
+        .map(|i| 50.0 * 100f64.powf(i as f64 / 29.0))
+        .collect();
     for fc in [10_000.0, 20_000.0] {
         s.modes.max_frequency_hz = fc;
         let basis = ModalBasis::compute(&track, &s.modes).expect("modes");
@@ -92,7 +98,10 @@ fn modal_receptance_matches_direct() {
                 let modal = basis.receptance(&track, x, x, f);
                 let err = (modal - direct[i]).norm() / direct[i].norm();
                 let tol = 0.3 * (f / fc).powi(2) + 1e-4;
-                assert!(err < tol, "f_c {fc}, x = {x}, {f:.0} Hz: relative error {err:.2e}");
+                assert!(
+                    err < tol,
+                    "f_c {fc}, x = {x}, {f:.0} Hz: relative error {err:.2e}"
+                );
             }
         }
     }
@@ -101,8 +110,9 @@ fn modal_receptance_matches_direct() {
     let h12 = basis.receptance(&track, 0.0, 0.33, 300.0);
     let h21 = basis.receptance(&track, 0.33, 0.0, 300.0);
     assert!((h12 - h21).norm() < 1e-10 * h12.norm());
-    let direct = railimpact::track::receptance::transfer_receptance_direct(&track, &[(0.0, 0.33)], &[300.0])
-        .expect("direct");
+    let direct =
+        railimpact::track::receptance::transfer_receptance_direct(&track, &[(0.0, 0.33)], &[300.0])
+            .expect("direct");
     assert!((h12 - direct[0][0]).norm() < 1e-3 * h12.norm());
 }
 
@@ -130,7 +140,10 @@ fn modal_cache_round_trip_and_corruption() {
     bytes[mid] ^= 0x55;
     std::fs::write(&path, &bytes).expect("write");
     let (third, st3) = ModalBasis::load_or_compute(&track, &s.modes, &key).expect("third");
-    assert!(matches!(st3, CacheStatus::Replaced(_, ref r) if r.contains("checksum")), "{st3:?}");
+    assert!(
+        matches!(st3, CacheStatus::Replaced(_, ref r) if r.contains("checksum")),
+        "{st3:?}"
+    );
     assert_eq!(first, third);
     // A different track gets a different key.
     let mut other = s.clone();

@@ -38,7 +38,10 @@ pub fn clear_cache(scenario: Option<&Path>) -> Result<String> {
     let s = scenario_for_modes(scenario, false)?;
     let dir = cache_dir(&s.modes).context("no cache directory: set modes.cache_dir or HOME")?;
     let n = clear(&dir)?;
-    Ok(format!("removed {n} cached modal basis file(s) from {}\n", dir.display()))
+    Ok(format!(
+        "removed {n} cached modal basis file(s) from {}\n",
+        dir.display()
+    ))
 }
 
 /// What `railimpact modes` did.

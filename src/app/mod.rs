@@ -1,6 +1,6 @@
 //! The commands of the `railimpact` binary: each reads a scenario, calls the physics and writes
 //! its outputs through [`crate::output`]. The CLI parsing itself lives in `main.rs`.
 
-pub mod scenario_cmd;
-pub mod receptance_cmd;
 pub mod cache_cmd;
+pub mod receptance_cmd;
+pub mod scenario_cmd;

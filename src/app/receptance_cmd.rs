@@ -64,10 +64,17 @@ pub fn log_frequencies(fmin_hz: f64, fmax_hz: f64, points: usize) -> Vec<f64> {
 pub fn run(scenario_path: Option<&Path>, opts: &ReceptanceOptions) -> Result<ReceptanceReport> {
     let scenario = Scenario::load_or_default(scenario_path)?;
     if !(opts.fmin_hz.is_finite() && opts.fmin_hz > 0.0) {
-        bail!("--fmin must be a finite frequency > 0 Hz, got {}", opts.fmin_hz);
+        bail!(
+            "--fmin must be a finite frequency > 0 Hz, got {}",
+            opts.fmin_hz
+        );
     }
     if !(opts.fmax_hz.is_finite() && opts.fmax_hz > opts.fmin_hz) {
-        bail!("--fmax must be finite and above --fmin = {} Hz, got {}", opts.fmin_hz, opts.fmax_hz);
+        bail!(
+            "--fmax must be finite and above --fmin = {} Hz, got {}",
+            opts.fmin_hz,
+            opts.fmax_hz
+        );
     }
     if opts.fmax_hz > scenario.mesh.max_frequency_hz {
         bail!(

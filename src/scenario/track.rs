@@ -250,7 +250,7 @@ impl MeshConfig {
                 "at least 10 bays (end reflections otherwise reach the wheel region)",
             ));
         }
-        if self.bays % 2 != 0 {
+        if !self.bays.is_multiple_of(2) {
             return Err(ScenarioError::invalid(
                 "mesh.bays",
                 self.bays,

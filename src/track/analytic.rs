@@ -12,7 +12,10 @@ use std::f64::consts::PI;
 /// k_p* = k_p + i omega c_p, k_b* = k_b + i omega c_b.
 pub fn continuous_support_stiffness(support: &SupportConfig, freq_hz: f64) -> c64 {
     let w = 2.0 * PI * freq_hz;
-    let kp = c64::new(support.pad_stiffness_n_per_m, w * support.pad_damping_n_s_per_m);
+    let kp = c64::new(
+        support.pad_stiffness_n_per_m,
+        w * support.pad_damping_n_s_per_m,
+    );
     let kb = c64::new(
         support.ballast_stiffness_n_per_m - w * w * support.half_sleeper_mass_kg,
         w * support.ballast_damping_n_s_per_m,
@@ -62,7 +65,11 @@ pub fn timoshenko_beam_receptance(rail: &RailConfig, s: c64, x_m: f64, freq_hz: 
 
 /// Driving-point receptance (m/N) of the rail on the equivalent continuous pad–sleeper–ballast
 /// support: [`timoshenko_beam_receptance`] at x = 0 with [`continuous_support_stiffness`].
-pub fn continuous_track_receptance(rail: &RailConfig, support: &SupportConfig, freq_hz: f64) -> c64 {
+pub fn continuous_track_receptance(
+    rail: &RailConfig,
+    support: &SupportConfig,
+    freq_hz: f64,
+) -> c64 {
     let s = continuous_support_stiffness(support, freq_hz);
     timoshenko_beam_receptance(rail, s, 0.0, freq_hz)
 }
@@ -125,9 +132,9 @@ mod tests {
         assert!((ft / 850.0 - 1.0).abs() < 0.01, "Timoshenko {ft}");
     }
 
-    /// The static closed form with kGA -> infinity must tend to the Euler–Bernoulli BOEF value;
-    /// with the real shear coefficient the shear flexibility adds about 1/(2 beta kGA) / w0 which
-    /// is well under 1 % here, so 2 % is a safe bound on the difference.
+    /// The static closed form tends to the Euler–Bernoulli BOEF value as kGA -> infinity
+    /// (1e-5 with kGA raised ~1e6 times); with the rail's kGA the shear flexibility adds a relative amount of
+    /// order EI beta^2 / (kGA) = 3.7 % (measured 5.4 %), bounded here by 8 %.
     #[test]
     fn static_closed_form_matches_boef() {
         let mut rail = RailConfig::default();
@@ -136,10 +143,19 @@ mod tests {
         let w_t = timoshenko_beam_receptance(&rail, s, 0.0, 0.0);
         let w_eb = boef_static_flexibility_m_per_n(&rail, &support);
         assert!(w_t.im.abs() < 1e-6 * w_t.re);
-        assert!((w_t.re / w_eb - 1.0).abs() < 0.02, "{} vs {}", w_t.re, w_eb);
+        assert!(
+            w_t.re > w_eb && w_t.re / w_eb - 1.0 < 0.08,
+            "{} vs {}",
+            w_t.re,
+            w_eb
+        );
         rail.shear_coefficient = 1.0;
         rail.poisson_ratio = 0.0;
         let stiffer = timoshenko_beam_receptance(&rail, s, 0.0, 0.0).re;
         assert!(stiffer < w_t.re && stiffer > w_eb);
+        // kGA x 1e6 through the shear modulus: G = E / (2 (1 + nu)) with nu -> -1 + tiny.
+        rail.poisson_ratio = -1.0 + 1e-6;
+        let eb_limit = timoshenko_beam_receptance(&rail, s, 0.0, 0.0).re;
+        assert!((eb_limit / w_eb - 1.0).abs() < 1e-5, "{eb_limit} vs {w_eb}");
     }
 }

@@ -240,7 +240,9 @@ impl TrackModel {
             .collect();
         let stiffness = SparseColMat::new(pattern.clone(), k_total);
         let static_factor = stiffness.sp_cholesky(Side::Lower).map_err(|e| {
-            TrackError::Singular(format!("static stiffness K is not positive definite: {e:?}"))
+            TrackError::Singular(format!(
+                "static stiffness K is not positive definite: {e:?}"
+            ))
         })?;
         Ok(TrackModel {
             mesh,

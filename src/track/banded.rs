@@ -44,7 +44,7 @@ impl BandedCholesky {
                     sum -= rows[i * w + k + b - i] * rows[j * w + k + b - j];
                 }
                 if i == j {
-                    if !(sum > 0.0) {
+                    if sum.is_nan() || sum <= 0.0 {
                         return Err(TrackError::Singular(format!(
                             "matrix not positive definite at row {i} (pivot {sum:e})"
                         )));
@@ -70,10 +70,11 @@ impl BandedCholesky {
     /// Solve L x = y in place.
     pub fn solve_lower(&self, x: &mut [f64]) {
         for i in 0..self.n {
-            let mut s = x[i];
-            for j in i.saturating_sub(self.b)..i {
-                s -= self.l(i, j) * x[j];
-            }
+            let j0 = i.saturating_sub(self.b);
+            let s: f64 = x[j0..i]
+                .iter()
+                .enumerate()
+                .fold(x[i], |acc, (k, &xj)| acc - self.l(i, j0 + k) * xj);
             x[i] = s / self.l(i, i);
         }
     }
@@ -81,10 +82,11 @@ impl BandedCholesky {
     /// Solve L^T x = y in place.
     pub fn solve_upper_transposed(&self, x: &mut [f64]) {
         for i in (0..self.n).rev() {
-            let mut s = x[i];
-            for j in i + 1..(i + self.b + 1).min(self.n) {
-                s -= self.l(j, i) * x[j];
-            }
+            let j1 = (i + self.b + 1).min(self.n);
+            let s: f64 = x[i + 1..j1]
+                .iter()
+                .enumerate()
+                .fold(x[i], |acc, (k, &xj)| acc - self.l(i + 1 + k, i) * xj);
             x[i] = s / self.l(i, i);
         }
     }

@@ -82,7 +82,12 @@ pub fn clear(dir: &Path) -> Result<usize, TrackError> {
     let entries = match std::fs::read_dir(dir) {
         Ok(e) => e,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(0),
-        Err(e) => return Err(TrackError::Cache(format!("cannot list {}: {e}", dir.display()))),
+        Err(e) => {
+            return Err(TrackError::Cache(format!(
+                "cannot list {}: {e}",
+                dir.display()
+            )));
+        }
     };
     let mut n = 0;
     for entry in entries {
@@ -155,7 +160,9 @@ impl Reader<'_> {
     }
     fn u64(&mut self) -> Result<u64, String> {
         let s = self.take(8)?;
-        Ok(u64::from_le_bytes(s.try_into().map_err(|_| "truncated file")?))
+        Ok(u64::from_le_bytes(
+            s.try_into().map_err(|_| "truncated file")?,
+        ))
     }
     fn f64(&mut self) -> Result<f64, String> {
         Ok(f64::from_bits(self.u64()?))
@@ -177,7 +184,9 @@ pub fn decode(bytes: &[u8], key: &str, n_dof: usize) -> Result<ModalBasis, Strin
     }
     let version = u32::from_le_bytes(r.take(4)?.try_into().map_err(|_| "truncated file")?);
     if version != FORMAT_VERSION {
-        return Err(format!("format version {version}, expected {FORMAT_VERSION}"));
+        return Err(format!(
+            "format version {version}, expected {FORMAT_VERSION}"
+        ));
     }
     if r.take(key.len())? != key.as_bytes() {
         return Err("key mismatch".into());
@@ -193,7 +202,9 @@ pub fn decode(bytes: &[u8], key: &str, n_dof: usize) -> Result<ModalBasis, Strin
         return Err("inconsistent size".into());
     }
     let max_frequency_hz = r.f64()?;
-    let undamped_hz = (0..n_real).map(|_| r.f64()).collect::<Result<Vec<_>, _>>()?;
+    let undamped_hz = (0..n_real)
+        .map(|_| r.f64())
+        .collect::<Result<Vec<_>, _>>()?;
     let mut eigenvalues = Vec::new();
     let mut columns: Vec<Vec<c64>> = Vec::new();
     for _ in 0..n_stored {
@@ -213,7 +224,10 @@ pub fn decode(bytes: &[u8], key: &str, n_dof: usize) -> Result<ModalBasis, Strin
             columns.push(col);
         }
     }
-    if eigenvalues.iter().any(|l| !l.re.is_finite() || !l.im.is_finite()) {
+    if eigenvalues
+        .iter()
+        .any(|l| !l.re.is_finite() || !l.im.is_finite())
+    {
         return Err("non-finite eigenvalue".into());
     }
     let modes = Mat::<c64>::from_fn(n, columns.len(), |i, j| columns[j][i]);

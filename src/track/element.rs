@@ -156,8 +156,16 @@ impl TimoshenkoElement {
         if a <= tiny || b <= tiny {
             return 0.0;
         }
-        let ka = Self { length_m: a, ..*self }.stiffness();
-        let kb = Self { length_m: b, ..*self }.stiffness();
+        let ka = Self {
+            length_m: a,
+            ..*self
+        }
+        .stiffness();
+        let kb = Self {
+            length_m: b,
+            ..*self
+        }
+        .stiffness();
         let k11 = ka[2][2] + kb[0][0];
         let k12 = ka[2][3] + kb[0][1];
         let k22 = ka[3][3] + kb[1][1];
@@ -204,7 +212,10 @@ mod tests {
             let scale = k[0][0].abs();
             for i in 0..4 {
                 for j in 0..4 {
-                    assert!((k[i][j] - q[i][j]).abs() < 1e-10 * scale, "l={l} K[{i}][{j}]");
+                    assert!(
+                        (k[i][j] - q[i][j]).abs() < 1e-10 * scale,
+                        "l={l} K[{i}][{j}]"
+                    );
                 }
             }
         }

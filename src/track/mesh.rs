@@ -141,8 +141,8 @@ mod tests {
         for w in m.node_x_m.windows(2) {
             let h = w[1] - w[0];
             assert!(h > 0.0 && h <= mesh.coarse_element_length_m + 1e-12);
-            if w[1].abs() <= mesh.fine_zone_half_length_m {
-                assert!(h <= mesh.element_length_m + 1e-12);
+            if w[0].abs().max(w[1].abs()) <= mesh.fine_zone_half_length_m + 1e-12 {
+                assert!(h <= mesh.element_length_m + 1e-12, "{w:?}: h = {h}");
             }
         }
         let (e, xi) = m.locate(0.0);

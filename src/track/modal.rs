@@ -23,8 +23,8 @@
 
 use super::TrackError;
 use super::assembly::{RailPoint, TrackModel};
-use crate::scenario::ModesConfig;
 use super::banded::BandedCholesky;
+use crate::scenario::ModesConfig;
 use faer::{Mat, MatRef, Side, c64};
 use rayon::prelude::*;
 use std::f64::consts::PI;
@@ -43,7 +43,10 @@ pub struct ModalBasis {
 }
 
 /// y = A x for sparse A (CSC) and dense x.
-pub(crate) fn sparse_times_dense(a: &faer::sparse::SparseColMat<usize, f64>, x: MatRef<'_, f64>) -> Mat<f64> {
+pub(crate) fn sparse_times_dense(
+    a: &faer::sparse::SparseColMat<usize, f64>,
+    x: MatRef<'_, f64>,
+) -> Mat<f64> {
     let a = a.as_ref();
     let mut y = Mat::<f64>::zeros(a.nrows(), x.ncols());
     for c in 0..x.ncols() {
@@ -91,7 +94,8 @@ fn real_modes(track: &TrackModel, f_max_hz: f64) -> Result<(Vec<f64>, Mat<f64>),
     // Phi = L^{-T} V: mass-normalised.
     let u = evd.U();
     let mut v: Vec<f64> = (0..n * m).map(|p| u[(p % n, keep[p / n])]).collect();
-    v.par_chunks_mut(n).for_each(|col| l.solve_upper_transposed(col));
+    v.par_chunks_mut(n)
+        .for_each(|col| l.solve_upper_transposed(col));
     let phi = Mat::<f64>::from_fn(n, m, |i, j| v[i + j * n]);
     let mut freqs = Vec::with_capacity(m);
     let kphi = sparse_times_dense(track.stiffness(), phi.as_ref());
@@ -124,19 +128,31 @@ impl ModalBasis {
         let m = freqs.len();
         let omega: Vec<f64> = freqs.iter().map(|f| 2.0 * PI * f).collect();
         if omega.iter().any(|&w| w <= 0.0) {
-            return Err(TrackError::Eigen("a track mode has zero frequency (rigid-body motion)".into()));
+            return Err(TrackError::Eigen(
+                "a track mode has zero frequency (rigid-body motion)".into(),
+            ));
         }
         let cphi = sparse_times_dense(track.damping(), phi.as_ref());
         let cr = phi.transpose() * &cphi;
         // Balanced state matrix S = [[0, Omega], [-Omega, -C_r]] scaled by 1/omega_ref.
         let w_ref = omega[m - 1];
-        let s = Mat::<f64>::from_fn(2 * m, 2 * m, |i, j| {
-            match (i < m, j < m) {
-                (true, true) => 0.0,
-                (true, false) => if j - m == i { omega[i] / w_ref } else { 0.0 },
-                (false, true) => if i - m == j { -omega[j] / w_ref } else { 0.0 },
-                (false, false) => -0.5 * (cr[(i - m, j - m)] + cr[(j - m, i - m)]) / w_ref,
+        let s = Mat::<f64>::from_fn(2 * m, 2 * m, |i, j| match (i < m, j < m) {
+            (true, true) => 0.0,
+            (true, false) => {
+                if j - m == i {
+                    omega[i] / w_ref
+                } else {
+                    0.0
+                }
             }
+            (false, true) => {
+                if i - m == j {
+                    -omega[j] / w_ref
+                } else {
+                    0.0
+                }
+            }
+            (false, false) => -0.5 * (cr[(i - m, j - m)] + cr[(j - m, i - m)]) / w_ref,
         });
         let evd = s
             .eigen()
@@ -180,7 +196,7 @@ impl ModalBasis {
                 }
                 a += col[i] * (row + lam * col[i] * 2.0);
             }
-            if !(a.norm() > 0.0) || !a.re.is_finite() {
+            if a.norm().is_nan() || a.norm() == 0.0 || !a.re.is_finite() {
                 return Err(TrackError::Eigen(format!("complex mode {c} has a_k = {a}")));
             }
             let scale = c64::new(1.0, 0.0) / a.sqrt();
@@ -198,7 +214,11 @@ impl ModalBasis {
         let mut modes = Mat::<c64>::zeros(n, n_modes);
         let mut eigenvalues = Vec::with_capacity(n_modes);
         for c in 0..nk {
-            let (dst, conj_dst) = if c < n_up { (2 * c, Some(2 * c + 1)) } else { (n_up + c, None) };
+            let (dst, conj_dst) = if c < n_up {
+                (2 * c, Some(2 * c + 1))
+            } else {
+                (n_up + c, None)
+            };
             for i in 0..n {
                 modes[(i, dst)] = c64::new(p_re[(i, c)], p_im[(i, c)]);
             }
@@ -244,33 +264,57 @@ impl ModalBasis {
     /// Modal participation of the rail deflection at a point: phi_k = sum_i w_i p_k[dof_i].
     pub fn shape_at(&self, p: &RailPoint) -> Vec<faer::c64> {
         (0..self.n_modes())
-            .map(|k| (0..4).map(|i| self.modes[(p.dofs[i], k)] * p.weights[i]).sum())
+            .map(|k| {
+                (0..4)
+                    .map(|i| self.modes[(p.dofs[i], k)] * p.weights[i])
+                    .sum()
+            })
             .collect()
     }
 
     /// Static flexibility (m/N) between two rail points carried by the retained modes:
     /// -sum_k phi_k(x_r) phi_k(x_f) / lambda_k (= Phi Omega^{-2} Phi^T, real).
-    pub fn modal_static_flexibility_m_per_n(&self, track: &TrackModel, x_resp_m: f64, x_force_m: f64) -> f64 {
+    pub fn modal_static_flexibility_m_per_n(
+        &self,
+        track: &TrackModel,
+        x_resp_m: f64,
+        x_force_m: f64,
+    ) -> f64 {
         let a = self.shape_at(&track.rail_point(x_resp_m));
         let b = self.shape_at(&track.rail_point(x_force_m));
-        let s: c64 = (0..self.n_modes()).map(|k| -a[k] * b[k] / self.eigenvalues[k]).sum();
+        let s: c64 = (0..self.n_modes())
+            .map(|k| -a[k] * b[k] / self.eigenvalues[k])
+            .sum();
         s.re
     }
 
     /// Static flexibility (m/N) of the dropped modes between two rail points:
     /// e_r^T K^{-1} e_f - modal static flexibility.
-    pub fn residual_flexibility_m_per_n(&self, track: &TrackModel, x_resp_m: f64, x_force_m: f64) -> f64 {
+    pub fn residual_flexibility_m_per_n(
+        &self,
+        track: &TrackModel,
+        x_resp_m: f64,
+        x_force_m: f64,
+    ) -> f64 {
         track.static_flexibility_m_per_n(x_resp_m, x_force_m)
             - self.modal_static_flexibility_m_per_n(track, x_resp_m, x_force_m)
     }
 
     /// Receptance (m/N) w(x_resp)/F(x_force) from the mode sum
     /// sum_k phi_k(x_r) phi_k(x_f) / (i omega - lambda_k) plus the residual flexibility.
-    pub fn receptance(&self, track: &TrackModel, x_resp_m: f64, x_force_m: f64, freq_hz: f64) -> faer::c64 {
+    pub fn receptance(
+        &self,
+        track: &TrackModel,
+        x_resp_m: f64,
+        x_force_m: f64,
+        freq_hz: f64,
+    ) -> faer::c64 {
         let a = self.shape_at(&track.rail_point(x_resp_m));
         let b = self.shape_at(&track.rail_point(x_force_m));
         let iw = c64::new(0.0, 2.0 * PI * freq_hz);
-        let s: c64 = (0..self.n_modes()).map(|k| a[k] * b[k] / (iw - self.eigenvalues[k])).sum();
+        let s: c64 = (0..self.n_modes())
+            .map(|k| a[k] * b[k] / (iw - self.eigenvalues[k]))
+            .sum();
         s + self.residual_flexibility_m_per_n(track, x_resp_m, x_force_m)
     }
 }

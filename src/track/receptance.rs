@@ -65,9 +65,7 @@ pub fn transfer_receptance_direct(
         .map(|&f| {
             let w = 2.0 * std::f64::consts::PI * f;
             let vals: Vec<c64> = (0..m.len())
-                .map(|i| {
-                    c64::new(kr[i] + ks[i] - w * w * m[i], eta * kr[i] + w * c[i])
-                })
+                .map(|i| c64::new(kr[i] + ks[i] - w * w * m[i], eta * kr[i] + w * c[i]))
                 .collect();
             let d = SparseColMatRef::new(pattern.as_ref(), &vals);
             let mut rhs = rhs0.clone();
@@ -105,7 +103,11 @@ fn solve_in_place(
         .map_err(|e| format!("{e:?}"))?;
     let lu = LuRef::new_unchecked(symbolic, &numeric);
     lu.solve_in_place_with_conj(Conj::No, rhs.as_mut(), par, stack);
-    if rhs.col_iter().flat_map(|c| c.iter().copied().collect::<Vec<_>>()).any(|z| !z.re.is_finite() || !z.im.is_finite()) {
+    if rhs
+        .col_iter()
+        .flat_map(|c| c.iter().copied().collect::<Vec<_>>())
+        .any(|z| !z.re.is_finite() || !z.im.is_finite())
+    {
         return Err("non-finite solution (singular dynamic stiffness)".into());
     }
     Ok(())
