@@ -10,6 +10,9 @@ use std::process::ExitCode;
 struct Cli {
     #[command(subcommand)]
     command: Command,
+    /// Do not read or write the on-disk modal cache (recompute the track's modes).
+    #[arg(long, global = true)]
+    no_cache: bool,
 }
 
 #[derive(Subcommand)]
@@ -18,6 +21,31 @@ enum Command {
     Scenario {
         /// Scenario file; the built-in default (the paper's case) when omitted.
         scenario: Option<PathBuf>,
+    },
+    /// Direct FE driving-point receptance at mid-span and over a sleeper (CSV + plot).
+    Receptance {
+        /// Scenario file; the built-in default when omitted.
+        scenario: Option<PathBuf>,
+        /// Output directory.
+        #[arg(long, default_value = "railimpact-out")]
+        out: PathBuf,
+        /// Lowest frequency in Hz.
+        #[arg(long, default_value_t = 50.0)]
+        fmin: f64,
+        /// Highest frequency in Hz.
+        #[arg(long, default_value_t = 5000.0)]
+        fmax: f64,
+        /// Number of log-spaced frequencies.
+        #[arg(long, default_value_t = 400)]
+        points: usize,
+    },
+    /// Compute (or load from the cache) the track's complex modes; writes DIR/modes.csv.
+    Modes {
+        /// Scenario file; the built-in default when omitted.
+        scenario: Option<PathBuf>,
+        /// Output directory.
+        #[arg(long, default_value = "railimpact-out")]
+        out: PathBuf,
     },
     /// Wheel surface and Hertz input: writes DIR/geometry.csv, surface.png, trajectory.png.
     Geometry {
@@ -38,14 +66,30 @@ enum Command {
         /// Contact model(s) to run.
         #[arg(long, value_enum, default_value = "both")]
         contact: railimpact::app::run_cmd::ContactChoice,
-        /// Compute the modal basis even if cached, and do not store it.
-        #[arg(long)]
-        no_cache: bool,
     },
     /// Wheel-flat maps.
     Flat {
         #[command(subcommand)]
         command: FlatCommand,
+    },
+    /// The on-disk cache of modal bases.
+    Cache {
+        #[command(subcommand)]
+        action: CacheAction,
+    },
+}
+
+#[derive(Subcommand)]
+enum CacheAction {
+    /// Print the cache directory and the scenario's cache file.
+    Path {
+        /// Scenario file; the built-in default when omitted.
+        scenario: Option<PathBuf>,
+    },
+    /// Remove every cached modal basis from the cache directory.
+    Clear {
+        /// Scenario file (for its modes.cache_dir); the built-in default when omitted.
+        scenario: Option<PathBuf>,
     },
 }
 
@@ -104,6 +148,7 @@ enum FlatCommand {
 }
 
 fn run(cli: Cli) -> anyhow::Result<()> {
+    let no_cache = cli.no_cache;
     match cli.command {
         Command::Scenario { scenario } => {
             print!(
@@ -121,7 +166,6 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             scenario,
             out,
             contact,
-            no_cache,
         } => {
             let opts = railimpact::app::run_cmd::RunOptions {
                 scenario,
@@ -169,6 +213,53 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             };
             println!("{}", railimpact::app::flat_cmd::generate(&spec, &out)?);
         }
+        Command::Receptance {
+            scenario,
+            out,
+            fmin,
+            fmax,
+            points,
+        } => {
+            let opts = railimpact::app::receptance_cmd::ReceptanceOptions {
+                out_dir: out,
+                fmin_hz: fmin,
+                fmax_hz: fmax,
+                points,
+            };
+            let rep = railimpact::app::receptance_cmd::run(scenario.as_deref(), &opts)?;
+            eprintln!(
+                "{} DOFs: assembly {:.1} ms, {} frequencies x 2 locations in {:.1} ms",
+                rep.n_dof,
+                rep.assembly.as_secs_f64() * 1e3,
+                points,
+                rep.sweep.as_secs_f64() * 1e3
+            );
+            for f in rep.files {
+                println!("{}", f.display());
+            }
+        }
+        Command::Modes { scenario, out } => {
+            let rep = railimpact::app::cache_cmd::modes(scenario.as_deref(), &out, no_cache)?;
+            eprintln!(
+                "{} complex modes of {} DOFs in {:.2} s (cache: {:?})",
+                rep.n_modes,
+                rep.n_dof,
+                rep.elapsed.as_secs_f64(),
+                rep.cache
+            );
+            println!("{}", rep.file.display());
+        }
+        Command::Cache { action } => match action {
+            CacheAction::Path { scenario } => {
+                print!("{}", railimpact::app::cache_cmd::path(scenario.as_deref())?);
+            }
+            CacheAction::Clear { scenario } => {
+                print!(
+                    "{}",
+                    railimpact::app::cache_cmd::clear_cache(scenario.as_deref())?
+                );
+            }
+        },
     }
     Ok(())
 }

@@ -94,6 +94,10 @@ impl RailConfig {
     }
 }
 
+/// Smallest non-zero pad width in m: the pad's edges are mesh nodes, so a narrower pad would
+/// create elements whose shear parameter 12 EI / (kappa G A l^2) exceeds ~1e5.
+pub const MIN_PAD_WIDTH_M: f64 = 1e-3;
+
 /// Discrete supports: rail pad, half sleeper, ballast (one set per sleeper).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -135,6 +139,16 @@ impl SupportConfig {
         positive("support.pad_stiffness_n_per_m", self.pad_stiffness_n_per_m)?;
         non_negative("support.pad_damping_n_s_per_m", self.pad_damping_n_s_per_m)?;
         non_negative("support.pad_width_m", self.pad_width_m)?;
+        if self.pad_width_m > 0.0 && self.pad_width_m < MIN_PAD_WIDTH_M {
+            return Err(ScenarioError::invalid(
+                "support.pad_width_m",
+                self.pad_width_m,
+                format!(
+                    "0 (point support) or at least {MIN_PAD_WIDTH_M} m (the elements under a \
+                     narrower pad would be ill-conditioned)"
+                ),
+            ));
+        }
         if self.pad_width_m >= self.sleeper_spacing_m {
             return Err(ScenarioError::invalid(
                 "support.pad_width_m",
@@ -186,6 +200,16 @@ pub struct MeshConfig {
     pub coarse_element_length_m: f64,
     /// Boundary condition at both rail ends.
     pub end_condition: EndCondition,
+    /// Length in m of the absorbing zone at each rail end (0 = a plain finite rail). Over the
+    /// zone the rail carries a viscous damping per length rho A gamma(x), with
+    /// gamma = `absorbing_damping_per_s` (d / L_a)^2 rising from 0 at the zone's inner edge to
+    /// its peak at the rail end (d = distance into the zone), so that waves leaving the wheel
+    /// region are absorbed instead of reflected.
+    pub absorbing_length_m: f64,
+    /// Peak mass-proportional damping rate gamma_max in 1/s at the rail ends. The defaults
+    /// (8 m, 4000 1/s) cut the end-reflection ripple of the receptance at the track centre from
+    /// ~10 % to < 0.2 % between 1.3 and 5 kHz (60 vs 100 bays); README "Track model".
+    pub absorbing_damping_per_s: f64,
     /// Highest frequency in Hz the model must represent; the mesh is refused when its longest
     /// element exceeds a tenth of the bending wavelength at this frequency.
     pub max_frequency_hz: f64,
@@ -199,6 +223,8 @@ impl Default for MeshConfig {
             fine_zone_half_length_m: 2.5,
             coarse_element_length_m: 0.055,
             end_condition: EndCondition::Free,
+            absorbing_length_m: 8.0,
+            absorbing_damping_per_s: 4000.0,
             max_frequency_hz: 5000.0,
         }
     }
@@ -222,6 +248,13 @@ impl MeshConfig {
                 "mesh.bays",
                 self.bays,
                 "at least 10 bays (end reflections otherwise reach the wheel region)",
+            ));
+        }
+        if !self.bays.is_multiple_of(2) {
+            return Err(ScenarioError::invalid(
+                "mesh.bays",
+                self.bays,
+                "an even number (the track is symmetric about the mid-span point x = 0)",
             ));
         }
         positive("mesh.element_length_m", self.element_length_m)?;
@@ -248,6 +281,18 @@ impl MeshConfig {
             ));
         }
         let half_track = 0.5 * self.bays as f64 * support.sleeper_spacing_m;
+        non_negative("mesh.absorbing_length_m", self.absorbing_length_m)?;
+        non_negative("mesh.absorbing_damping_per_s", self.absorbing_damping_per_s)?;
+        if self.absorbing_length_m > half_track - self.fine_zone_half_length_m {
+            return Err(ScenarioError::invalid(
+                "mesh.absorbing_length_m",
+                self.absorbing_length_m,
+                format!(
+                    "at most half the track length minus the fine zone, {} m",
+                    half_track - self.fine_zone_half_length_m
+                ),
+            ));
+        }
         if self.fine_zone_half_length_m > half_track {
             return Err(ScenarioError::invalid(
                 "mesh.fine_zone_half_length_m",
@@ -264,7 +309,10 @@ impl MeshConfig {
 #[serde(deny_unknown_fields, default)]
 pub struct ModesConfig {
     /// Keep the modes with natural frequency up to this value in Hz; the static (residual)
-    /// flexibility of the dropped modes is added back at the contact point.
+    /// flexibility of the dropped modes is added back at the contact point. The default,
+    /// twice the mesh's 5 kHz, keeps the modal receptance within 0.2 % of the direct one up to
+    /// 1.6 kHz and 6 % at 5 kHz, with a cold decomposition of a few seconds; 20 kHz keeps
+    /// nearly all modes of the default mesh (about 3x slower).
     pub max_frequency_hz: f64,
     /// Reuse a cached modal basis when the track parameters' hash matches.
     pub cache: bool,
@@ -275,7 +323,7 @@ pub struct ModesConfig {
 impl Default for ModesConfig {
     fn default() -> Self {
         Self {
-            max_frequency_hz: 20_000.0,
+            max_frequency_hz: 10_000.0,
             cache: true,
             cache_dir: String::new(),
         }
@@ -285,5 +333,17 @@ impl Default for ModesConfig {
 impl ModesConfig {
     pub(crate) fn validate(&self) -> Validation {
         positive("modes.max_frequency_hz", self.max_frequency_hz)
+    }
+
+    /// The modal basis must cover the frequency range the mesh is built for.
+    pub(crate) fn validate_against(&self, mesh: &MeshConfig) -> Validation {
+        if self.max_frequency_hz < mesh.max_frequency_hz {
+            return Err(ScenarioError::invalid(
+                "modes.max_frequency_hz",
+                self.max_frequency_hz,
+                format!(">= mesh.max_frequency_hz = {} Hz", mesh.max_frequency_hz),
+            ));
+        }
+        Ok(())
     }
 }
