@@ -4,7 +4,7 @@
 //! first other line is the header, `s_m,<y_1>,<y_2>,...`: a label for the arc-length column,
 //! then the transverse position in m of each measured line (strictly increasing, at least two
 //! lines); each following row holds the arc length s in m (strictly increasing, evenly spaced
-//! to within 1 % of the mean spacing, spanning at most the circumference) and the radial
+//! to within 1 % of the median spacing, spanning at most the circumference) and the radial
 //! deviation in m on each line (positive = material standing out).
 //!
 //! Interpolation (bilinear, exact at the samples):
@@ -96,22 +96,25 @@ fn check_arcs(arcs: &[f64], circumference_m: f64) -> Result<f64, Defect> {
             ),
         ));
     }
-    let mean = span / (arcs.len() - 1) as f64;
+    // The reference step is the median, so that a single odd step is the one reported.
+    let mut steps: Vec<f64> = arcs.windows(2).map(|w| w[1] - w[0]).collect();
+    steps.sort_by(f64::total_cmp);
+    let median = steps[steps.len() / 2];
     for i in 1..arcs.len() {
         let step = arcs[i] - arcs[i - 1];
-        if (step - mean).abs() > UNEVEN_TOLERANCE * mean {
+        if (step - median).abs() > UNEVEN_TOLERANCE * median {
             return Err((
                 Some(i),
                 1,
                 format!(
-                    "uneven sampling: step {step} m differs from the mean step {mean} m by more \
-                     than {} %",
+                    "uneven sampling: step {step} m differs from the typical (median) step \
+                     {median} m by more than {} %",
                     UNEVEN_TOLERANCE * 100.0
                 ),
             ));
         }
     }
-    Ok(mean)
+    Ok(span / (arcs.len() - 1) as f64)
 }
 
 impl SurfaceMap {

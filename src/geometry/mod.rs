@@ -43,7 +43,7 @@ use std::path::PathBuf;
 #[derive(Debug, thiserror::Error)]
 pub enum GeometryError {
     /// A data file (surface map, profile table) is malformed at a given place.
-    #[error("{origin}: line {line}, column {column}: {message}")]
+    #[error("{origin}: {}{message}", location(*line, *column))]
     Format {
         /// File name (or `builtin:...`).
         origin: String,
@@ -102,6 +102,15 @@ impl GeometryError {
             column,
             message: message.into(),
         }
+    }
+}
+
+/// "line L, column C: " with the parts that are known (0 = not applicable).
+fn location(line: usize, column: usize) -> String {
+    match (line, column) {
+        (0, _) => String::new(),
+        (l, 0) => format!("line {l}: "),
+        (l, c) => format!("line {l}, column {c}: "),
     }
 }
 
