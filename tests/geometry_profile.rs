@@ -1,0 +1,81 @@
+//! Profile difference h(x, y) (issue 3, deliverable 3): the exact fresh-flat formula at
+//! several rotation angles, the smooth bodies' exact circles, symmetry, and the grid sampler
+//! against the point version.
+
+use railimpact::geometry::ContactGeometry;
+
+const R: f64 = 0.46;
+const RC: f64 = 0.30;
+
+fn grid() -> (Vec<f64>, Vec<f64>) {
+    let xs = (-30..=30).map(|i| i as f64 * 0.5e-3).collect();
+    let ys = (-8..=8).map(|i| i as f64 * 0.5e-3).collect();
+    (xs, ys)
+}
+
+#[test]
+fn smooth_bodies_give_the_two_exact_circles() {
+    // A flat far from the contact point leaves the smooth geometry: h(0,0) = 0 and
+    // h = R - sqrt(R^2 - x^2) + Rc - sqrt(Rc^2 - y^2) to rounding.
+    let g = ContactGeometry::with_fresh_flat(R, 0.05, 1.0, RC).unwrap();
+    let (xs, ys) = grid();
+    assert_eq!(g.h_m(0.0, 0.0, 0.0), 0.0);
+    for &x in &xs {
+        for &y in &ys {
+            let exact = R - (R * R - x * x).sqrt() + RC - (RC * RC - y * y).sqrt();
+            assert!((g.h_m(0.0, x, y) - exact).abs() < 1e-15);
+        }
+    }
+}
+
+#[test]
+fn fresh_flat_at_rotation_phi_matches_the_chord_formula() {
+    let l = 0.05;
+    let centre = 1.0;
+    let g = ContactGeometry::with_fresh_flat(R, l, centre, RC).unwrap();
+    let theta0 = (l / (2.0 * R)).asin();
+    let (xs, ys) = grid();
+    let mut out = vec![0.0; xs.len() * ys.len()];
+    for phi in [0.0, 0.01, -0.02, 0.04, -0.05, 0.07] {
+        // Flat centre at polar angle phi (towards +x) from the bottom: the wheel point at the
+        // nominal contact point is at arc s_c = centre - R phi.
+        let s_c = centre - R * phi;
+        g.sample_grid(s_c, &xs, &ys, &mut out);
+        for (iy, &y) in ys.iter().enumerate() {
+            for (ix, &x) in xs.iter().enumerate() {
+                let circle = R - (R * R - x * x).sqrt();
+                let chord = R - R * theta0.cos() / phi.cos() + x * phi.tan();
+                let rail = RC - (RC * RC - y * y).sqrt();
+                let exact = circle.max(chord) + rail;
+                let h = out[iy * xs.len() + ix];
+                // Tolerance 1e-11 m: two fixed-point steps for the polar angle leave an
+                // error ~ (x rho'/R^2)^2 x rho' < 1e-12 m here (rho' = R r' <= L/2).
+                assert!(
+                    (h - exact).abs() < 1e-11,
+                    "phi={phi} x={x} y={y}: h={h} exact={exact}"
+                );
+                assert_eq!(h, g.h_m(s_c, x, y), "grid and point versions differ");
+            }
+        }
+    }
+}
+
+#[test]
+fn symmetric_inputs_give_symmetric_h() {
+    // A rounded flat centred at the contact point, cylindrical wheel, crowned rail: h is even
+    // in x and in y (to rounding of the arc positions, ~1e-16 m times the slope).
+    let centre = 1.2;
+    let g = ContactGeometry::with_rounded_flat(R, 0.08, 0.4e-3, centre, RC).unwrap();
+    let (xs, ys) = grid();
+    for &x in &xs {
+        for &y in &ys {
+            let h = g.h_m(centre, x, y);
+            assert!(h >= 0.0, "h = {h} < 0 at x={x}, y={y}");
+            assert!((h - g.h_m(centre, -x, y)).abs() < 1e-15);
+            assert_eq!(h, g.h_m(centre, x, -y));
+        }
+    }
+    // With the wheel centre at its nominal height the flat's bottom is its depth above the
+    // rail: h(0, 0) = d exactly (the radial and vertical directions coincide at x = 0).
+    assert!((g.h_m(centre, 0.0, 0.0) - 0.4e-3).abs() < 1e-15);
+}
