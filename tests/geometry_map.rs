@@ -27,20 +27,25 @@ fn write_then_read_reproduces_every_value() {
 
 #[test]
 fn interpolation_is_exact_at_samples_linear_between_and_held_beyond_lines() {
-    let map = small_map();
-    for (i, &s) in map.arcs_m().iter().enumerate() {
-        for (j, &y) in map.ys_m().iter().enumerate() {
-            assert_eq!(map.value_m(s, y), map.row(i)[j]);
+    // Exact at every sample.
+    for map in [small_map(), WornFlatSpec::default().generate().unwrap()] {
+        for (i, &s) in map.arcs_m().iter().enumerate() {
+            for (j, &y) in map.ys_m().iter().enumerate() {
+                let v = map.row(i)[j];
+                assert_eq!(map.value_m(s, y), v, "{i},{j}");
+            }
         }
     }
+    let map = small_map();
     // Midway in s and in y: the bilinear mean of the four corners.
     let (s, y) = (0.0115, -0.0005);
     let corners = [map.row(1)[0], map.row(1)[1], map.row(2)[0], map.row(2)[1]];
     let mean = corners.iter().sum::<f64>() / 4.0;
     assert!((map.value_m(s, y) - mean).abs() < 1e-18);
     // Beyond the outermost lines the outermost line is held.
-    assert_eq!(map.value_m(0.012, 0.01), map.row(2)[2]);
-    assert_eq!(map.value_m(0.012, -0.01), map.row(2)[0]);
+    let held = |v: f64, w: f64| (v - w).abs() <= 1e-15 * w.abs();
+    assert!(held(map.value_m(0.012, 0.01), map.row(2)[2]));
+    assert!(held(map.value_m(0.012, -0.01), map.row(2)[0]));
     // A short map is zero outside its span, and periodic in s with the circumference.
     assert!(!map.is_periodic());
     assert_eq!(map.value_m(0.02, 0.0), 0.0);
@@ -60,7 +65,7 @@ fn full_circumference_map_wraps_linearly_across_the_seam() {
     for (j, &y) in map.ys_m().iter().enumerate() {
         let mean = 0.5 * (map.row(n - 1)[j] + map.row(0)[j]);
         assert!((map.value_m(s, y) - mean).abs() < 1e-18);
-        assert_eq!(map.value_m(C, y), map.row(0)[j]);
+        assert!((map.value_m(C, y) - map.row(0)[j]).abs() <= 1e-15 * map.row(0)[j].abs());
     }
 }
 
@@ -80,19 +85,40 @@ fn bad_files_are_refused_with_line_and_column() {
         ("s_m,0.0,0.001\n", "no data rows"),
         ("s_m,0.0,0.001\n0,0,0\n", "at least two are needed"),
         ("s_m,0.0,wide\n0,0,0\n", "line 1, column 3"),
-        ("s_m,0.001,0.0\n0,0,0\n0.001,0,0\n", "decreasing line position"),
+        (
+            "s_m,0.001,0.0\n0,0,0\n0.001,0,0\n",
+            "decreasing line position",
+        ),
         ("s_m,0.0,0.0\n0,0,0\n0.001,0,0\n", "duplicate line position"),
         ("s_m,0.0,inf\n0,0,0\n0.001,0,0\n", "not a finite number"),
-        ("s_m,0,1e-3\n0,0,0\n0.001,0,x\n", "line 3, column 3: `x` is not a number"),
-        ("s_m,0,1e-3\n0,0,0\n0.001,0,NaN\n", "line 3, column 3: `NaN` is not a finite"),
-        ("s_m,0,1e-3\n0,0,0\n0.001,0\n", "line 3: 2 columns, expected 3"),
-        ("s_m,0,1e-3\n0,0,0\n0.001,0,0\n0.001,0,0\n", "line 4: duplicate arc"),
-        ("s_m,0,1e-3\n0,0,0\n0.002,0,0\n0.001,0,0\n", "line 4: decreasing arc"),
+        (
+            "s_m,0,1e-3\n0,0,0\n0.001,0,x\n",
+            "line 3, column 3: `x` is not a number",
+        ),
+        (
+            "s_m,0,1e-3\n0,0,0\n0.001,0,NaN\n",
+            "line 3, column 3: `NaN` is not a finite",
+        ),
+        (
+            "s_m,0,1e-3\n0,0,0\n0.001,0\n",
+            "line 3: 2 columns, expected 3",
+        ),
+        (
+            "s_m,0,1e-3\n0,0,0\n0.001,0,0\n0.001,0,0\n",
+            "line 4: duplicate arc",
+        ),
+        (
+            "s_m,0,1e-3\n0,0,0\n0.002,0,0\n0.001,0,0\n",
+            "line 4: decreasing arc",
+        ),
         (
             "# c\ns_m,0,1e-3\n0,0,0\n0.001,0,0\n0.0025,0,0\n0.0035,0,0\n",
             "line 5, column 1: uneven sampling",
         ),
-        ("s_m,0,1e-3\n0,0,0\n3.0,0,0\n", "longer than the wheel circumference"),
+        (
+            "s_m,0,1e-3\n0,0,0\n3.0,0,0\n",
+            "longer than the wheel circumference",
+        ),
     ];
     for (text, expected) in cases {
         let msg = refused(text);
@@ -121,7 +147,10 @@ fn synthetic_flat_is_a_sensible_worn_flat() {
         .collect();
     let running = map.ys_m().iter().position(|&y| y == 0.0).unwrap();
     // Deepest on the running line, 0.5-1 mm everywhere, shallower at the edges.
-    assert!(depths.iter().all(|d| (0.5e-3..1.0e-3).contains(d)), "{depths:?}");
+    assert!(
+        depths.iter().all(|d| (0.5e-3..1.0e-3).contains(d)),
+        "{depths:?}"
+    );
     assert!(depths.iter().all(|&d| d <= depths[running] + 5e-6));
     assert!(depths[0] < depths[running] - 0.1e-3 && depths[11] < depths[running] - 0.1e-3);
     // Roughness away from the flat: rms ~ 3 um (the spectrum's realised rms is exact over

@@ -32,7 +32,10 @@ fn smooth_wheel_reproduces_hertz_law_and_contact_length() {
         let delta = factor * delta0;
         let (f, df) = bed.force_n(&smooth, 100, delta, 0.0);
         let hertz = C_H * delta.powf(1.5);
-        assert!((f - hertz).abs() < 1e-9 * hertz, "F({delta}) = {f} vs {hertz}");
+        assert!(
+            (f - hertz).abs() < 1e-9 * hertz,
+            "F({delta}) = {f} vs {hertz}"
+        );
         let length = df / bed.bedding_n_per_m2;
         let expected = 2.0 * (2.0 * bed.reduced_radius_m * delta).sqrt();
         assert!((length - expected).abs() < 1e-12);

@@ -48,8 +48,8 @@ fn fresh_flat_at_rotation_phi_matches_the_chord_formula() {
                 let rail = RC - (RC * RC - y * y).sqrt();
                 let exact = circle.max(chord) + rail;
                 let h = out[iy * xs.len() + ix];
-                // Tolerance 1e-11 m: two fixed-point steps for the polar angle leave an
-                // error ~ (x rho'/R^2)^2 x rho' < 1e-12 m here (rho' = R r' <= L/2).
+                // Tolerance 1e-11 m: the fixed-point plus secant solution for the polar angle
+                // of the surface point leaves < 1e-12 m here (one step alone: ~2e-9 m).
                 assert!(
                     (h - exact).abs() < 1e-11,
                     "phi={phi} x={x} y={y}: h={h} exact={exact}"

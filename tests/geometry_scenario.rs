@@ -17,9 +17,16 @@ fn default_scenario_has_the_synthetic_flat_under_the_running_line() {
     let g = ContactGeometry::from_scenario(&s).unwrap();
     // The flat is generated centred at s = 1.445 m; roughness (3 um) moves the deepest point
     // of the nearly conformal bottom (curvature ~1/R) by at most sqrt(2 R 2 * 3 um) ~ 2.3 mm.
-    assert!((g.flat_centre_arc_m() - 1.445).abs() < 3e-3, "{}", g.flat_centre_arc_m());
+    assert!(
+        (g.flat_centre_arc_m() - 1.445).abs() < 3e-3,
+        "{}",
+        g.flat_centre_arc_m()
+    );
     let depth = g.h_m(g.flat_centre_arc_m(), 0.0, 0.0);
-    assert!((0.6e-3..0.8e-3).contains(&depth), "h at the flat centre {depth}");
+    assert!(
+        (0.6e-3..0.8e-3).contains(&depth),
+        "h at the flat centre {depth}"
+    );
     // Far from the flat the gap is the smooth one plus a few um of roughness.
     let smooth = 0.46 - (0.46f64 * 0.46 - 0.004 * 0.004).sqrt();
     assert!((g.h_m(0.3, 0.004, 0.0) - smooth).abs() < 20e-6);
@@ -73,7 +80,10 @@ fn files_resolve_against_the_scenario_and_errors_name_the_key() {
     std::fs::write(&scen, "[wheel_surface]\nmeasured_map = \"missing.csv\"\n").unwrap();
     let e = ContactGeometry::from_scenario(&Scenario::load(&scen).unwrap()).unwrap_err();
     let msg = e.to_string();
-    assert!(msg.contains("wheel_surface.measured_map") && msg.contains("missing.csv"), "{msg}");
+    assert!(
+        msg.contains("wheel_surface.measured_map") && msg.contains("missing.csv"),
+        "{msg}"
+    );
 
     std::fs::write(
         &scen,
@@ -104,7 +114,12 @@ fn hertz_input_switches_select_the_stages() {
     assert_eq!(pick(true, true), all.mattress);
     // Physical order: the trajectory never lies below the running line, and the filter
     // (an average over the contact length, a bridging of the rest) never deepens the flat.
-    for (t, r) in all.trajectory.values_m().iter().zip(all.running_line.values_m()) {
+    for (t, r) in all
+        .trajectory
+        .values_m()
+        .iter()
+        .zip(all.running_line.values_m())
+    {
         assert!(t >= r);
     }
     let min = |v: &[f64]| v.iter().copied().fold(f64::INFINITY, f64::min);
@@ -129,7 +144,12 @@ fn geometry_command_writes_its_files() {
     assert_eq!(rows.len(), 11562);
     assert_eq!(rows[0][0], 0.0);
     assert!(rows.iter().all(|r| r.len() == 4 && r[2] >= r[1]));
-    for name in ["surface.png", "trajectory.png", "surface.svg", "trajectory.svg"] {
+    for name in [
+        "surface.png",
+        "trajectory.png",
+        "surface.svg",
+        "trajectory.svg",
+    ] {
         let meta = std::fs::metadata(dir.path().join(name)).unwrap();
         assert!(meta.len() > 5000, "{name} too small");
     }

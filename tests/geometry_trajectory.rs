@@ -105,7 +105,11 @@ fn rounded_flat_trajectory_matches_brute_force_and_stays_above_the_profile() {
         for i in (i0..i1).step_by(7) {
             let b = brute_force(&flat, i as f64 * ds);
             let e = (z.values_m()[i] - b).abs();
-            assert!(e <= tol, "L={l} d={d} at {i}: {} vs {b} ({e} > {tol})", z.values_m()[i]);
+            assert!(
+                e <= tol,
+                "L={l} d={d} at {i}: {} vs {b} ({e} > {tol})",
+                z.values_m()[i]
+            );
         }
     }
 }
@@ -122,7 +126,7 @@ fn shallow_rounded_flat_follows_the_profile_to_second_order() {
     let (z, contact) = trajectory_with_contact(&line, R).unwrap();
     let ds = line.spacing_m();
     let mut checked = 0;
-    for i in 0..line.len() {
+    for (i, &offset) in contact.iter().enumerate() {
         let u = i as f64 * ds - centre;
         if u.abs() > 0.4 * l || u.abs() < 0.1 * l {
             continue;
@@ -136,9 +140,9 @@ fn shallow_rounded_flat_follows_the_profile_to_second_order() {
         );
         // Contact point offset R r' (ahead where the surface rises ahead).
         assert!(
-            (contact[i] - R * slope).abs() < 0.06 * (R * slope).abs() + ds,
+            (offset - R * slope).abs() < 0.06 * (R * slope).abs() + ds,
             "at u={u}: contact offset {} vs R r' = {}",
-            contact[i],
+            offset,
             R * slope
         );
         checked += 1;
@@ -169,7 +173,10 @@ fn rounded_flat_deeper_than_the_bridging_depth_is_bridged_at_its_bottom() {
         R * m * m / 2.0
     };
     let (z, r) = at_centre(d);
-    assert!((z - r).abs() < 1.5 * corner, "not reaching the bottom: {z} vs {r}");
+    assert!(
+        (z - r).abs() < 1.5 * corner,
+        "not reaching the bottom: {z} vs {r}"
+    );
     // Above it the wheel rests on two points beside the bottom: for d = 1.2 d_bridge the
     // quartic expansion of the cosine predicts a lift of ~27 um; require > 10 um.
     let (z, r) = at_centre(1.2 * d_bridge);

@@ -133,8 +133,7 @@ fn trajectory_chart(inputs: &HertzInputs, centre: f64, curvature: bool) -> LineC
         "mattress filter of the running line"
     };
     LineChart {
-        title: "Running line, wheel-centre trajectory and contact filter (cf. paper Fig. 6)"
-            .into(),
+        title: "Running line, wheel-centre trajectory and contact filter (cf. paper Fig. 6)".into(),
         x: Axis::linear("Arc length from the flat centre (mm)"),
         y: Axis::linear("Vertical (mm)"),
         series: vec![

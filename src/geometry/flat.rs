@@ -61,8 +61,7 @@ impl FreshFlat {
 
     /// Radial deviation r(s) in m (<= 0) at arc length `s_m`.
     pub fn deviation_m(&self, s_m: f64) -> f64 {
-        let theta =
-            periodic_offset(s_m, self.centre_arc_m, self.circumference_m) / self.radius_m;
+        let theta = periodic_offset(s_m, self.centre_arc_m, self.circumference_m) / self.radius_m;
         if theta.abs() < self.half_angle_rad {
             self.radius_m * (self.cos_theta0 / theta.cos() - 1.0)
         } else {
@@ -186,8 +185,10 @@ mod tests {
         assert!((f.deviation_m(c - 0.025) + 0.5 * d).abs() < 1e-15);
         assert!(f.deviation_m(0.05).abs() < 1e-18);
         assert_eq!(f.deviation_m(0.06), 0.0);
-        // d = L^2/(16R) equals the fresh depth of L/sqrt(2) to second order in L/R.
+        // d = L^2/(16R) equals the fresh depth of L/sqrt(2) to leading order; the next term
+        // of R - sqrt(R^2 - L^2/8) is relative L^2/(32 R^2) = 1.5e-3 here.
         let fresh = FreshFlat::new(l / 2f64.sqrt(), r, 0.0).unwrap();
-        assert!((fresh.depth_m() - d).abs() / d < 1e-4);
+        let rel = (fresh.depth_m() - d) / d;
+        assert!((rel - l * l / (32.0 * r * r)).abs() < 1e-5, "{rel}");
     }
 }

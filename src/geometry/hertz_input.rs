@@ -10,11 +10,11 @@
 //! scenario's `wheel_surface.line_spacing_m` (0.25 mm by default, at most 1 mm); between
 //! samples it is linear ([`RoughnessLine::value_at`]).
 
+use super::GeometryError;
 use super::line::RoughnessLine;
 use super::mattress::MattressBed;
 use super::profile_difference::ContactGeometry;
 use super::trajectory::trajectory;
-use super::GeometryError;
 use crate::scenario::HertzInputConfig;
 
 /// The three stages along the running line, on the same sampling.

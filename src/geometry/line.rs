@@ -77,15 +77,22 @@ impl RoughnessLine {
     /// Arc length in m of the smallest sample, refined by the parabola through it and its
     /// two neighbours (exact for a locally quadratic line).
     pub fn argmin_m(&self) -> f64 {
-        let (imin, _) = self
-            .values_m
-            .iter()
-            .enumerate()
-            .fold((0, f64::INFINITY), |(bi, bv), (i, &v)| if v < bv { (i, v) } else { (bi, bv) });
+        let (imin, _) =
+            self.values_m
+                .iter()
+                .enumerate()
+                .fold(
+                    (0, f64::INFINITY),
+                    |(bi, bv), (i, &v)| if v < bv { (i, v) } else { (bi, bv) },
+                );
         let i = imin as isize;
         let (a, b, c) = (self.sample(i - 1), self.sample(i), self.sample(i + 1));
         let denom = a - 2.0 * b + c;
-        let shift = if denom > 0.0 { 0.5 * (a - c) / denom } else { 0.0 };
+        let shift = if denom > 0.0 {
+            0.5 * (a - c) / denom
+        } else {
+            0.0
+        };
         (imin as f64 + shift).rem_euclid(self.values_m.len() as f64) * self.spacing_m
     }
 }

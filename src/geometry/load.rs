@@ -2,13 +2,13 @@
 //! scenario names (a measured map, tabulated profiles), resolved against the scenario's
 //! directory; the shipped synthetic map is compiled into the binary.
 
+use super::GeometryError;
 use super::flat::{Flat, FreshFlat, RoundedFlat};
 use super::measured::SurfaceMap;
 use super::profile::TransverseProfile;
 use super::profile_difference::ContactGeometry;
 use super::roughness::{RoughnessSpectrum, seeded_rng};
 use super::surface::WheelSurface;
-use super::GeometryError;
 use crate::scenario::{BUILTIN_MAP, FlatShape, Scenario};
 
 /// The shipped synthetic worn-flat map (`data/synthetic-worn-flat.csv`).
@@ -123,7 +123,9 @@ impl ContactGeometry {
             "crown",
             TransverseProfile::circle(p.rail_crown_radius_m)?,
         )?;
-        let n = scenario.wheel_surface.line_samples(surface.circumference_m());
+        let n = scenario
+            .wheel_surface
+            .line_samples(surface.circumference_m());
         Self::new(surface, wheel, rail, p.running_line_y_m, n)
     }
 }

@@ -48,7 +48,11 @@ const MAX_NEWTON: usize = 100;
 impl MattressBed {
     /// Calibrate on the Hertz solution: `semi_axis_m` = a in the rolling direction at
     /// `load_n` = F0, `hertz_constant` = C_H in N/m^1.5.
-    pub fn from_hertz(semi_axis_m: f64, hertz_constant: f64, load_n: f64) -> Result<Self, GeometryError> {
+    pub fn from_hertz(
+        semi_axis_m: f64,
+        hertz_constant: f64,
+        load_n: f64,
+    ) -> Result<Self, GeometryError> {
         require_positive("Hertz semi-axis a (m)", semi_axis_m)?;
         require_positive("Hertz constant C_H (N/m^1.5)", hertz_constant)?;
         require_positive("static load (N)", load_n)?;
@@ -97,7 +101,10 @@ impl MattressBed {
             }
             r0 = r1;
         }
-        (self.bedding_n_per_m2 * force, self.bedding_n_per_m2 * length)
+        (
+            self.bedding_n_per_m2 * force,
+            self.bedding_n_per_m2 * length,
+        )
     }
 
     /// The approach delta(x_i) in m carrying the load at each sample of `line`.
@@ -113,7 +120,7 @@ impl MattressBed {
         let tol = 1e-11 * self.load_n;
         let mut out = Vec::with_capacity(values.len());
         let mut delta = self.static_approach_m - values[0];
-        for i in 0..values.len() {
+        for (i, &r_i) in values.iter().enumerate() {
             let mut converged = false;
             for _ in 0..MAX_NEWTON {
                 let (f, df) = self.force_n(line, i, delta, r_max);
@@ -123,7 +130,7 @@ impl MattressBed {
                 }
                 if df <= 0.0 {
                     // Out of contact: the approach must at least reach the local surface.
-                    delta = delta.max(-values[i]) + self.static_approach_m;
+                    delta = delta.max(-r_i) + self.static_approach_m;
                     continue;
                 }
                 let step = (f - self.load_n) / df;

@@ -7,7 +7,7 @@
 //! to within 1 % of the median spacing, spanning at most the circumference) and the radial
 //! deviation in m on each line (positive = material standing out).
 //!
-//! Interpolation (bilinear, exact at the samples):
+//! Interpolation (bilinear, exact at the samples to rounding):
 //! - along s, linear between consecutive samples. A map that covers the whole circumference
 //!   (first-to-last span plus one spacing reaches 2 pi R to within 1 %) is periodic: between the
 //!   last sample and the first one plus 2 pi R it is linear too. A shorter map is zero (no
@@ -29,6 +29,11 @@ pub struct SurfaceMap {
     values: Vec<f64>,
     circumference_m: f64,
     mean_step_m: f64,
+    /// 1 / `mean_step_m`.
+    inv_step: f64,
+    /// Whether every sample lies at s_0 + i * mean step to 1e-9 of a step (then the
+    /// interval is found by arithmetic alone).
+    uniform: bool,
     periodic: bool,
 }
 
@@ -46,10 +51,18 @@ type Defect = (Option<usize>, usize, String);
 fn check_lines(ys: &[f64]) -> Result<(), Defect> {
     for (j, y) in ys.iter().enumerate() {
         if !y.is_finite() {
-            return Err((None, j + 1, format!("line position {y} is not a finite number")));
+            return Err((
+                None,
+                j + 1,
+                format!("line position {y} is not a finite number"),
+            ));
         }
         if j > 0 && *y <= ys[j - 1] {
-            let what = if *y == ys[j - 1] { "duplicate" } else { "decreasing" };
+            let what = if *y == ys[j - 1] {
+                "duplicate"
+            } else {
+                "decreasing"
+            };
             return Err((
                 None,
                 j + 1,
@@ -74,7 +87,11 @@ fn check_arcs(arcs: &[f64], circumference_m: f64) -> Result<f64, Defect> {
     }
     for i in 1..arcs.len() {
         if arcs[i] <= arcs[i - 1] {
-            let what = if arcs[i] == arcs[i - 1] { "duplicate" } else { "decreasing" };
+            let what = if arcs[i] == arcs[i - 1] {
+                "duplicate"
+            } else {
+                "decreasing"
+            };
             return Err((
                 Some(i),
                 0,
@@ -128,7 +145,11 @@ impl SurfaceMap {
     ) -> Result<Self, GeometryError> {
         let defect = |(_, _, m): Defect| GeometryError::invalid("surface map", "given", m);
         if ys_m.is_empty() {
-            return Err(GeometryError::invalid("surface map", "no lines", "at least one line"));
+            return Err(GeometryError::invalid(
+                "surface map",
+                "no lines",
+                "at least one line",
+            ));
         }
         check_lines(&ys_m).map_err(defect)?;
         let mean_step_m = check_arcs(&arcs_m, circumference_m).map_err(defect)?;
@@ -140,9 +161,19 @@ impl SurfaceMap {
             ));
         }
         if let Some(v) = values.iter().find(|v| !v.is_finite()) {
-            return Err(GeometryError::invalid("surface map value", v, "a finite number"));
+            return Err(GeometryError::invalid(
+                "surface map value",
+                v,
+                "a finite number",
+            ));
         }
-        Ok(Self::assemble(arcs_m, ys_m, values, circumference_m, mean_step_m))
+        Ok(Self::assemble(
+            arcs_m,
+            ys_m,
+            values,
+            circumference_m,
+            mean_step_m,
+        ))
     }
 
     fn assemble(
@@ -154,7 +185,13 @@ impl SurfaceMap {
     ) -> Self {
         let span = arcs_m[arcs_m.len() - 1] - arcs_m[0];
         let periodic = circumference_m - span <= (1.0 + UNEVEN_TOLERANCE) * mean_step_m;
+        let uniform = arcs_m
+            .iter()
+            .enumerate()
+            .all(|(i, s)| (s - (arcs_m[0] + i as f64 * mean_step_m)).abs() <= 1e-9 * mean_step_m);
         Self {
+            inv_step: 1.0 / mean_step_m,
+            uniform,
             arcs_m,
             ys_m,
             values,
@@ -171,14 +208,19 @@ impl SurfaceMap {
         origin: &str,
         circumference_m: f64,
     ) -> Result<Self, GeometryError> {
-        let err = |line: usize, col: usize, msg: String| GeometryError::format(origin, line, col, msg);
+        let err =
+            |line: usize, col: usize, msg: String| GeometryError::format(origin, line, col, msg);
         let mut rows = text
             .lines()
             .enumerate()
             .map(|(i, l)| (i + 1, l.trim()))
             .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
         let Some((header_line, header)) = rows.next() else {
-            return Err(err(0, 0, "empty file: expected a header `s_m,<y_1>,<y_2>,...`".into()));
+            return Err(err(
+                0,
+                0,
+                "empty file: expected a header `s_m,<y_1>,<y_2>,...`".into(),
+            ));
         };
         let cells: Vec<&str> = header.split(',').map(str::trim).collect();
         let mut ys = Vec::with_capacity(cells.len().saturating_sub(1));
@@ -212,7 +254,11 @@ impl SurfaceMap {
                 return Err(err(
                     line,
                     0,
-                    format!("{} columns, expected {} as in the header", cells.len(), ys.len() + 1),
+                    format!(
+                        "{} columns, expected {} as in the header",
+                        cells.len(),
+                        ys.len() + 1
+                    ),
                 ));
             }
             for (j, cell) in cells.iter().enumerate() {
@@ -233,9 +279,8 @@ impl SurfaceMap {
         if arcs.is_empty() {
             return Err(err(header_line, 0, "no data rows after the header".into()));
         }
-        let mean = check_arcs(&arcs, circumference_m).map_err(|(row, col, m)| {
-            err(row.map_or(header_line, |r| line_of_row[r]), col, m)
-        })?;
+        let mean = check_arcs(&arcs, circumference_m)
+            .map_err(|(row, col, m)| err(row.map_or(header_line, |r| line_of_row[r]), col, m))?;
         Ok(Self::assemble(arcs, ys, values, circumference_m, mean))
     }
 
@@ -301,10 +346,18 @@ impl SurfaceMap {
         let ys = &self.ys_m;
         let n = ys.len();
         if n == 1 || y_m <= ys[0] {
-            return LineWeights { i0: 0, i1: 0, w: 0.0 };
+            return LineWeights {
+                i0: 0,
+                i1: 0,
+                w: 0.0,
+            };
         }
         if y_m >= ys[n - 1] {
-            return LineWeights { i0: n - 1, i1: n - 1, w: 0.0 };
+            return LineWeights {
+                i0: n - 1,
+                i1: n - 1,
+                w: 0.0,
+            };
         }
         let i = ys.partition_point(|&v| v <= y_m) - 1;
         LineWeights {
@@ -314,13 +367,10 @@ impl SurfaceMap {
         }
     }
 
+    #[inline]
     fn at_row(&self, i: usize, lw: LineWeights) -> f64 {
-        let row = self.row(i);
-        if lw.w == 0.0 {
-            row[lw.i0]
-        } else {
-            (1.0 - lw.w) * row[lw.i0] + lw.w * row[lw.i1]
-        }
+        let n = self.ys_m.len();
+        (1.0 - lw.w) * self.values[i * n + lw.i0] + lw.w * self.values[i * n + lw.i1]
     }
 
     /// r(s, y) in m with precomputed line weights (see the module documentation).
@@ -339,23 +389,34 @@ impl SurfaceMap {
                 return 0.0;
             }
             let gap = s0 + self.circumference_m - last;
-            let w = if gap > 0.0 { ((s - last) / gap).min(1.0) } else { 0.0 };
+            let w = if gap > 0.0 {
+                ((s - last) / gap).min(1.0)
+            } else {
+                0.0
+            };
             return (1.0 - w) * self.at_row(n - 1, lw) + w * self.at_row(0, lw);
         }
-        // Even sampling: the index guess is within one or two of the interval.
-        let mut i = (((s - s0) / self.mean_step_m) as usize).min(n - 2);
-        while i > 0 && arcs[i] > s {
-            i -= 1;
-        }
-        while i + 1 < n - 1 && arcs[i + 1] <= s {
-            i += 1;
-        }
-        let w = (s - arcs[i]) / (arcs[i + 1] - arcs[i]);
-        if w == 0.0 {
-            self.at_row(i, lw)
+        let (i, w) = if self.uniform {
+            let t = (s - s0) * self.inv_step;
+            let nearest = t.round();
+            if (t - nearest).abs() < 1e-9 {
+                // On a sample (to the grid's 1e-9 tolerance): its value, exactly.
+                return self.at_row((nearest as usize).min(n - 1), lw);
+            }
+            let i = (t as usize).min(n - 2);
+            (i, (t - i as f64).clamp(0.0, 1.0))
         } else {
-            (1.0 - w) * self.at_row(i, lw) + w * self.at_row(i + 1, lw)
-        }
+            // Even sampling: the index guess is within one or two of the interval.
+            let mut i = (((s - s0) * self.inv_step) as usize).min(n - 2);
+            while i > 0 && arcs[i] > s {
+                i -= 1;
+            }
+            while i + 1 < n - 1 && arcs[i + 1] <= s {
+                i += 1;
+            }
+            (i, (s - arcs[i]) / (arcs[i + 1] - arcs[i]))
+        };
+        (1.0 - w) * self.at_row(i, lw) + w * self.at_row(i + 1, lw)
     }
 
     /// r(s, y) in m: bilinear interpolation (see the module documentation).

@@ -61,7 +61,11 @@ impl TransverseProfile {
             return Err(err(0, 0, "empty file: expected a header `y_m,z_m`".into()));
         };
         if header.split(',').count() != 2 {
-            return Err(err(header_line, 0, "expected a header of two columns, `y_m,z_m`".into()));
+            return Err(err(
+                header_line,
+                0,
+                "expected a header of two columns, `y_m,z_m`".into(),
+            ));
         }
         let (mut ys, mut zs) = (Vec::new(), Vec::new());
         for (line, row) in rows {
@@ -83,14 +87,21 @@ impl TransverseProfile {
                 return Err(err(
                     line,
                     1,
-                    format!("y = {} m after {prev} m: positions must increase strictly", v[0]),
+                    format!(
+                        "y = {} m after {prev} m: positions must increase strictly",
+                        v[0]
+                    ),
                 ));
             }
             ys.push(v[0]);
             zs.push(v[1]);
         }
         if ys.len() < 2 {
-            return Err(err(0, 0, format!("{} data row(s): at least two are needed", ys.len())));
+            return Err(err(
+                0,
+                0,
+                format!("{} data row(s): at least two are needed", ys.len()),
+            ));
         }
         if !(ys[0] <= 0.0 && ys[ys.len() - 1] >= 0.0) {
             return Err(err(
@@ -173,7 +184,9 @@ impl Spline {
         let h = ys[i + 1] - ys[i];
         let a = (ys[i + 1] - y) / h;
         let b = (y - ys[i]) / h;
-        a * zs[i] + b * zs[i + 1] + ((a * a * a - a) * m[i] + (b * b * b - b) * m[i + 1]) * h * h / 6.0
+        a * zs[i]
+            + b * zs[i + 1]
+            + ((a * a * a - a) * m[i] + (b * b * b - b) * m[i + 1]) * h * h / 6.0
     }
 }
 
@@ -211,7 +224,9 @@ mod tests {
             ("y_m,z_m\n-0.01,0\n0.01,abc\n", "line 3, column 2"),
             ("y_m,z_m\n0.01,0\n0.02,0\n", "y = 0"),
         ] {
-            let e = TransverseProfile::parse_csv(text, "p.csv").unwrap_err().to_string();
+            let e = TransverseProfile::parse_csv(text, "p.csv")
+                .unwrap_err()
+                .to_string();
             assert!(e.contains(what) && e.contains("p.csv"), "{what}: {e}");
         }
     }

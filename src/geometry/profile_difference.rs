@@ -12,18 +12,45 @@
 //! vertical (towards +x) lies at radius rho(theta, y) = R - p_wheel(y) + r(s_c + R theta, y),
 //! where s_c is the arc position of the wheel point at the nominal contact point (rolling
 //! without slip: s_c = s_ref + (x_w - x_ref)) and r the radial deviation of the map. Above the
-//! contact-plane abscissa x the surface point satisfies rho sin(theta) = x, solved by two
-//! fixed-point steps from theta = asin(x/R) (each step gains a factor ~ x r'/R, so the error
-//! is below 1e-12 m for flats); its height above the rail top is R - sqrt(rho^2 - x^2). This
-//! keeps the exact circle R - sqrt(R^2 - x^2) and measures r radially, as a map is measured;
+//! contact-plane abscissa x the surface point satisfies rho sin(theta) = x, solved from
+//! theta0 = asin(x/R) by one fixed-point step, theta1 = asin(x / rho(theta0)) (asin expanded
+//! to second order about theta0), and a second step that takes rho(theta2) on the secant
+//! through theta0 and theta1 (no third evaluation). One step alone leaves an error
+//! ~ (R r')^2 x^2 |r| / R^4 in rho (2 nm for a 50 mm fresh flat at |x| = 15 mm); with the
+//! secant step the measured error against the exact chord is 6e-13 m. The surface point's
+//! height above the rail top is R - sqrt(rho^2 - x^2). This keeps the exact circle R - sqrt(R^2 - x^2) and measures r radially, as a map is measured;
 //! it differs from the simpler s = s_c + x, r taken vertically, by O(x^3/R^2) in s and
 //! O(x r'/R) in height. The rail: h gains p_rail(y) (the crown circle, exact).
 
+use super::GeometryError;
 use super::flat::{Flat, FreshFlat, RoundedFlat};
 use super::line::RoughnessLine;
+use super::measured::LineWeights;
 use super::profile::TransverseProfile;
 use super::surface::WheelSurface;
-use super::GeometryError;
+
+/// A contact-plane abscissa x with the y-independent parts of the polar-angle solution.
+struct Abscissa {
+    x: f64,
+    /// x / R.
+    a: f64,
+    /// asin(x / R): the polar angle on the nominal circle.
+    theta0: f64,
+    /// 1 / sqrt(1 - a^2).
+    inv_cos: f64,
+}
+
+impl Abscissa {
+    fn new(x: f64, radius: f64) -> Self {
+        let a = x / radius;
+        Self {
+            x,
+            a,
+            theta0: a.asin(),
+            inv_cos: 1.0 / (1.0 - a * a).sqrt(),
+        }
+    }
+}
 
 /// Wheel surface plus transverse profiles: the geometry the contact models sample.
 #[derive(Debug, Clone, PartialEq)]
@@ -81,7 +108,11 @@ impl ContactGeometry {
 
     /// A cylindrical wheel with one theoretical flat on a crowned rail (no map): the
     /// analytic test case of the contact models.
-    pub fn with_flat(radius_m: f64, flat: Flat, rail_crown_radius_m: f64) -> Result<Self, GeometryError> {
+    pub fn with_flat(
+        radius_m: f64,
+        flat: Flat,
+        rail_crown_radius_m: f64,
+    ) -> Result<Self, GeometryError> {
         let surface = WheelSurface::smooth(radius_m)?.with_flat(flat);
         let n = (surface.circumference_m() / 0.25e-3).ceil() as usize;
         Self::new(
@@ -153,15 +184,26 @@ impl ContactGeometry {
     /// Height of the wheel surface above the rail-top plane over contact-plane abscissa x,
     /// with the weights of the map lines and the wheel profile at this y already evaluated.
     #[inline]
-    fn wheel_height(&self, s_c: f64, x: f64, base_radius: f64, w: &[super::measured::LineWeights]) -> f64 {
+    fn wheel_height(&self, s_c: f64, x: &Abscissa, base_radius: f64, w: &[LineWeights]) -> f64 {
         let r = self.surface.radius_m();
-        let rho = |theta: f64| base_radius + self.surface.deviation_with(s_c + r * theta, w);
-        let rho0 = rho((x / r).asin());
-        let rho1 = rho((x / rho0).asin());
-        let rho2 = rho((x / rho1).asin());
+        let rho0 = base_radius + self.surface.deviation_with(s_c + r * x.theta0, w);
+        // asin(x / rho0) = asin(a + e) with a = x/R, e = x/rho0 - x/R (|e| ~ x r/R^2), to
+        // second order in e (the third-order term is ~1e-15 rad).
+        let e = x.x / rho0 - x.a;
+        let theta1 = x.theta0 + e * x.inv_cos * (1.0 + 0.5 * x.a * e * x.inv_cos * x.inv_cos);
+        let rho1 = base_radius + self.surface.deviation_with(s_c + r * theta1, w);
+        // Second step without a further evaluation: rho between theta0 and theta1 by the
+        // secant (exact where the surface is linear in s there, as a map is between samples).
+        let e = x.x / rho1 - x.a;
+        let theta2 = x.theta0 + e * x.inv_cos * (1.0 + 0.5 * x.a * e * x.inv_cos * x.inv_cos);
+        let rho1 = if theta1 != x.theta0 {
+            rho1 + (rho1 - rho0) * (theta2 - theta1) / (theta1 - x.theta0)
+        } else {
+            rho1
+        };
         // R - sqrt(rho^2 - x^2) = (R^2 - rho^2 + x^2) / (R + sqrt(rho^2 - x^2)), no cancellation.
-        let root = (rho2 * rho2 - x * x).sqrt();
-        ((r - rho2) * (r + rho2) + x * x) / (r + root)
+        let root = (rho1 * rho1 - x.x * x.x).sqrt();
+        ((r - rho1) * (r + rho1) + x.x * x.x) / (r + root)
     }
 
     /// h(x, y) in m with the wheel point at arc `s_c_m` at the nominal contact point.
@@ -169,20 +211,23 @@ impl ContactGeometry {
         let y_map = self.running_line_y_m + y_m;
         let w = self.surface.line_weights(y_map);
         let base = self.radius_m() - self.wheel_profile.height_m(y_m);
-        self.wheel_height(s_c_m, x_m, base, &w) + self.rail_profile.height_m(y_m)
+        let x = Abscissa::new(x_m, self.radius_m());
+        self.wheel_height(s_c_m, &x, base, &w) + self.rail_profile.height_m(y_m)
     }
 
     /// h on the grid `xs` x `ys` (contact-plane coordinates, m) into `out`, row-major:
     /// `out[iy * xs.len() + ix] = h(xs[ix], ys[iy])`. Panics if `out` has the wrong length.
     pub fn sample_grid(&self, s_c_m: f64, xs: &[f64], ys: &[f64], out: &mut [f64]) {
         assert_eq!(out.len(), xs.len() * ys.len(), "grid output length");
+        let r = self.radius_m();
+        let abscissae: Vec<Abscissa> = xs.iter().map(|&x| Abscissa::new(x, r)).collect();
         for (iy, &y) in ys.iter().enumerate() {
             let y_map = self.running_line_y_m + y;
             let w = self.surface.line_weights(y_map);
             let base = self.radius_m() - self.wheel_profile.height_m(y);
             let rail = self.rail_profile.height_m(y);
             let row = &mut out[iy * xs.len()..(iy + 1) * xs.len()];
-            for (o, &x) in row.iter_mut().zip(xs) {
+            for (o, x) in row.iter_mut().zip(&abscissae) {
                 *o = self.wheel_height(s_c_m, x, base, &w) + rail;
             }
         }

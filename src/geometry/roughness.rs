@@ -48,9 +48,7 @@ impl RoughnessSpectrum {
             return Err(GeometryError::invalid(
                 "roughness wavelength band",
                 format!("[{}, {}] m", self.min_wavelength_m, self.max_wavelength_m),
-                format!(
-                    "a band containing a harmonic of the circumference {circumference_m} m"
-                ),
+                format!("a band containing a harmonic of the circumference {circumference_m} m"),
             ));
         }
         if 2 * n_hi >= n_samples {

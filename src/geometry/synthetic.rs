@@ -90,10 +90,18 @@ impl WornFlatSpec {
             require_positive(what, v)?;
         }
         if self.edge_length_ratio > 1.0 {
-            return Err(GeometryError::invalid("edge_length_ratio", self.edge_length_ratio, "at most 1"));
+            return Err(GeometryError::invalid(
+                "edge_length_ratio",
+                self.edge_length_ratio,
+                "at most 1",
+            ));
         }
         if !(self.rounding_m >= 0.0 && self.rounding_m < self.length_m) {
-            return Err(GeometryError::invalid("rounding_m", self.rounding_m, "in [0, length_m)"));
+            return Err(GeometryError::invalid(
+                "rounding_m",
+                self.rounding_m,
+                "in [0, length_m)",
+            ));
         }
         if self.lines < 2 {
             return Err(GeometryError::invalid("lines", self.lines, "at least 2"));
@@ -105,10 +113,16 @@ impl WornFlatSpec {
                 "in [0, 1]",
             ));
         }
-        if !(self.roughness_rms_m >= 0.0 && self.first_line_y_m.is_finite() && self.centre_arc_m.is_finite()) {
+        if !(self.roughness_rms_m >= 0.0
+            && self.first_line_y_m.is_finite()
+            && self.centre_arc_m.is_finite())
+        {
             return Err(GeometryError::invalid(
                 "roughness_rms_m / first_line_y_m / centre_arc_m",
-                format!("{} / {} / {}", self.roughness_rms_m, self.first_line_y_m, self.centre_arc_m),
+                format!(
+                    "{} / {} / {}",
+                    self.roughness_rms_m, self.first_line_y_m, self.centre_arc_m
+                ),
                 "rms >= 0 and finite positions",
             ));
         }
@@ -146,7 +160,11 @@ impl WornFlatSpec {
                 if u.abs() >= reach {
                     0.0
                 } else {
-                    kernel.iter().map(|(t, k)| k * fresh.deviation_m(u + t)).sum::<f64>() / norm
+                    kernel
+                        .iter()
+                        .map(|(t, k)| k * fresh.deviation_m(u + t))
+                        .sum::<f64>()
+                        / norm
                 }
             })
             .collect())

@@ -124,7 +124,12 @@ impl WheelSurfaceConfig {
                 ));
             }
         }
-        super::within("wheel_surface.line_spacing_m", self.line_spacing_m, 1e-6, 1e-3)?;
+        super::within(
+            "wheel_surface.line_spacing_m",
+            self.line_spacing_m,
+            1e-6,
+            1e-3,
+        )?;
         let r = &self.roughness;
         non_negative("wheel_surface.roughness.rms_m", r.rms_m)?;
         positive(
