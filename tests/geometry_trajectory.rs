@@ -126,7 +126,7 @@ fn shallow_rounded_flat_follows_the_profile_to_second_order() {
     let (z, contact) = trajectory_with_contact(&line, R).unwrap();
     let ds = line.spacing_m();
     let mut checked = 0;
-    for i in 0..line.len() {
+    for (i, &offset) in contact.iter().enumerate() {
         let u = i as f64 * ds - centre;
         if u.abs() > 0.4 * l || u.abs() < 0.1 * l {
             continue;
@@ -140,9 +140,9 @@ fn shallow_rounded_flat_follows_the_profile_to_second_order() {
         );
         // Contact point offset R r' (ahead where the surface rises ahead).
         assert!(
-            (contact[i] - R * slope).abs() < 0.06 * (R * slope).abs() + ds,
+            (offset - R * slope).abs() < 0.06 * (R * slope).abs() + ds,
             "at u={u}: contact offset {} vs R r' = {}",
-            contact[i],
+            offset,
             R * slope
         );
         checked += 1;

@@ -120,7 +120,7 @@ impl MattressBed {
         let tol = 1e-11 * self.load_n;
         let mut out = Vec::with_capacity(values.len());
         let mut delta = self.static_approach_m - values[0];
-        for i in 0..values.len() {
+        for (i, &r_i) in values.iter().enumerate() {
             let mut converged = false;
             for _ in 0..MAX_NEWTON {
                 let (f, df) = self.force_n(line, i, delta, r_max);
@@ -130,7 +130,7 @@ impl MattressBed {
                 }
                 if df <= 0.0 {
                     // Out of contact: the approach must at least reach the local surface.
-                    delta = delta.max(-values[i]) + self.static_approach_m;
+                    delta = delta.max(-r_i) + self.static_approach_m;
                     continue;
                 }
                 let step = (f - self.load_n) / df;

@@ -4,10 +4,10 @@
 //! first other line is the header, `s_m,<y_1>,<y_2>,...`: a label for the arc-length column,
 //! then the transverse position in m of each measured line (strictly increasing, at least two
 //! lines); each following row holds the arc length s in m (strictly increasing, evenly spaced
-//! to within 1 % of the mean spacing, spanning at most the circumference) and the radial
+//! to within 1 % of the median spacing, spanning at most the circumference) and the radial
 //! deviation in m on each line (positive = material standing out).
 //!
-//! Interpolation (bilinear, exact at the samples):
+//! Interpolation (bilinear, exact at the samples to rounding):
 //! - along s, linear between consecutive samples. A map that covers the whole circumference
 //!   (first-to-last span plus one spacing reaches 2 pi R to within 1 %) is periodic: between the
 //!   last sample and the first one plus 2 pi R it is linear too. A shorter map is zero (no
@@ -29,6 +29,11 @@ pub struct SurfaceMap {
     values: Vec<f64>,
     circumference_m: f64,
     mean_step_m: f64,
+    /// 1 / `mean_step_m`.
+    inv_step: f64,
+    /// Whether every sample lies at s_0 + i * mean step to 1e-9 of a step (then the
+    /// interval is found by arithmetic alone).
+    uniform: bool,
     periodic: bool,
 }
 
@@ -108,22 +113,25 @@ fn check_arcs(arcs: &[f64], circumference_m: f64) -> Result<f64, Defect> {
             ),
         ));
     }
-    let mean = span / (arcs.len() - 1) as f64;
+    // The reference step is the median, so that a single odd step is the one reported.
+    let mut steps: Vec<f64> = arcs.windows(2).map(|w| w[1] - w[0]).collect();
+    steps.sort_by(f64::total_cmp);
+    let median = steps[steps.len() / 2];
     for i in 1..arcs.len() {
         let step = arcs[i] - arcs[i - 1];
-        if (step - mean).abs() > UNEVEN_TOLERANCE * mean {
+        if (step - median).abs() > UNEVEN_TOLERANCE * median {
             return Err((
                 Some(i),
                 1,
                 format!(
-                    "uneven sampling: step {step} m differs from the mean step {mean} m by more \
-                     than {} %",
+                    "uneven sampling: step {step} m differs from the typical (median) step \
+                     {median} m by more than {} %",
                     UNEVEN_TOLERANCE * 100.0
                 ),
             ));
         }
     }
-    Ok(mean)
+    Ok(span / (arcs.len() - 1) as f64)
 }
 
 impl SurfaceMap {
@@ -177,7 +185,13 @@ impl SurfaceMap {
     ) -> Self {
         let span = arcs_m[arcs_m.len() - 1] - arcs_m[0];
         let periodic = circumference_m - span <= (1.0 + UNEVEN_TOLERANCE) * mean_step_m;
+        let uniform = arcs_m
+            .iter()
+            .enumerate()
+            .all(|(i, s)| (s - (arcs_m[0] + i as f64 * mean_step_m)).abs() <= 1e-9 * mean_step_m);
         Self {
+            inv_step: 1.0 / mean_step_m,
+            uniform,
             arcs_m,
             ys_m,
             values,
@@ -353,13 +367,10 @@ impl SurfaceMap {
         }
     }
 
+    #[inline]
     fn at_row(&self, i: usize, lw: LineWeights) -> f64 {
-        let row = self.row(i);
-        if lw.w == 0.0 {
-            row[lw.i0]
-        } else {
-            (1.0 - lw.w) * row[lw.i0] + lw.w * row[lw.i1]
-        }
+        let n = self.ys_m.len();
+        (1.0 - lw.w) * self.values[i * n + lw.i0] + lw.w * self.values[i * n + lw.i1]
     }
 
     /// r(s, y) in m with precomputed line weights (see the module documentation).
@@ -385,20 +396,27 @@ impl SurfaceMap {
             };
             return (1.0 - w) * self.at_row(n - 1, lw) + w * self.at_row(0, lw);
         }
-        // Even sampling: the index guess is within one or two of the interval.
-        let mut i = (((s - s0) / self.mean_step_m) as usize).min(n - 2);
-        while i > 0 && arcs[i] > s {
-            i -= 1;
-        }
-        while i + 1 < n - 1 && arcs[i + 1] <= s {
-            i += 1;
-        }
-        let w = (s - arcs[i]) / (arcs[i + 1] - arcs[i]);
-        if w == 0.0 {
-            self.at_row(i, lw)
+        let (i, w) = if self.uniform {
+            let t = (s - s0) * self.inv_step;
+            let nearest = t.round();
+            if (t - nearest).abs() < 1e-9 {
+                // On a sample (to the grid's 1e-9 tolerance): its value, exactly.
+                return self.at_row((nearest as usize).min(n - 1), lw);
+            }
+            let i = (t as usize).min(n - 2);
+            (i, (t - i as f64).clamp(0.0, 1.0))
         } else {
-            (1.0 - w) * self.at_row(i, lw) + w * self.at_row(i + 1, lw)
-        }
+            // Even sampling: the index guess is within one or two of the interval.
+            let mut i = (((s - s0) * self.inv_step) as usize).min(n - 2);
+            while i > 0 && arcs[i] > s {
+                i -= 1;
+            }
+            while i + 1 < n - 1 && arcs[i + 1] <= s {
+                i += 1;
+            }
+            (i, (s - arcs[i]) / (arcs[i + 1] - arcs[i]))
+        };
+        (1.0 - w) * self.at_row(i, lw) + w * self.at_row(i + 1, lw)
     }
 
     /// r(s, y) in m: bilinear interpolation (see the module documentation).
