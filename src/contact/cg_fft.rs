@@ -48,6 +48,9 @@ pub fn smooth_even_size(n: usize) -> usize {
     2 * smooth_size(n.div_ceil(2))
 }
 
+/// Rows per block of the transposes between the row and column FFTs.
+const BLOCK: usize = 8;
+
 /// The influence-matrix product u = A p on an nx × ny grid by FFT convolution.
 pub struct FftInfluence {
     nx: usize,
@@ -60,15 +63,18 @@ pub struct FftInfluence {
     c2r: Arc<dyn ComplexToReal<f64>>,
     fwd: Arc<dyn Fft<f64>>,
     inv: Arc<dyn Fft<f64>>,
-    /// Spectrum of the kernel, scaled by 1/(px py), layout kx * py + ky.
-    kernel_hat: Vec<Complex<f64>>,
+    /// Spectrum of the kernel, scaled by 1/(px py), layout kx * py + ky. The circulant kernel
+    /// is even in both directions, so its spectrum is real.
+    kernel_hat: Vec<f64>,
     spec: Vec<Complex<f64>>,
     row_real: Vec<f64>,
-    row_spec: Vec<Complex<f64>>,
+    block: Vec<Complex<f64>>,
     scratch_real: Vec<Complex<f64>>,
     scratch_y: Vec<Complex<f64>>,
-    /// The diagonal coefficient A_ii in m/Pa.
-    self_m_per_pa: f64,
+    /// The coefficients themselves, for sparse column updates.
+    table: InfluenceTable,
+    /// Number of FFT products done so far.
+    products: usize,
 }
 
 impl FftInfluence {
@@ -104,10 +110,11 @@ impl FftInfluence {
             kernel_hat: Vec::new(),
             spec: vec![Complex::default(); kx_len * py],
             row_real: vec![0.0; px],
-            row_spec: vec![Complex::default(); kx_len],
+            block: vec![Complex::default(); BLOCK * kx_len],
             scratch_real,
             scratch_y,
-            self_m_per_pa: table.coefficient(0, 0),
+            table: table.clone(),
+            products: 0,
         };
         // Circulant kernel: offset d stored at index d mod p (negative offsets wrap).
         let mut kernel = vec![0.0; px * py];
@@ -120,7 +127,7 @@ impl FftInfluence {
         }
         op.forward(&kernel, px, py);
         let norm = 1.0 / (px * py) as f64;
-        op.kernel_hat = op.spec.iter().map(|c| c * norm).collect();
+        op.kernel_hat = op.spec.iter().map(|c| c.re * norm).collect();
         op
     }
 
@@ -134,29 +141,50 @@ impl FftInfluence {
         (self.px, self.py)
     }
 
-    /// The diagonal influence coefficient A_ii in m/Pa.
-    pub fn self_coefficient_m_per_pa(&self) -> f64 {
-        self.self_m_per_pa
+    /// Number of FFT products u = A p done with this operator (for benchmarks).
+    pub fn products(&self) -> usize {
+        self.products
+    }
+
+    /// u += A e_k * dp: the displacement of a pressure change dp (Pa) on element k alone.
+    pub fn add_column(&self, k: usize, dp: f64, u: &mut [f64]) {
+        let (kx, ky) = ((k % self.nx) as isize, (k / self.nx) as isize);
+        for iy in 0..self.ny {
+            let dj = iy as isize - ky;
+            let row = &mut u[iy * self.nx..(iy + 1) * self.nx];
+            for (ix, ui) in row.iter_mut().enumerate() {
+                *ui += self.table.coefficient(ix as isize - kx, dj) * dp;
+            }
+        }
     }
 
     /// 2-D forward FFT of a row-major src_nx × src_ny array, zero-padded to px × py, into
     /// `spec` (layout kx * py + ky).
     fn forward(&mut self, src: &[f64], src_nx: usize, src_ny: usize) {
-        let py = self.py;
-        for iy in 0..src_ny {
-            self.row_real[..src_nx].copy_from_slice(&src[iy * src_nx..(iy + 1) * src_nx]);
-            self.row_real[src_nx..].fill(0.0);
-            // Lengths match the plan by construction: the call cannot fail.
-            let _ = self.r2c.process_with_scratch(
-                &mut self.row_real,
-                &mut self.row_spec,
-                &mut self.scratch_real,
-            );
-            for (kx, c) in self.row_spec.iter().enumerate() {
-                self.spec[kx * py + iy] = *c;
+        let (py, kl) = (self.py, self.kx_len);
+        // Rows are transformed in blocks of BLOCK and written to the column-major spectrum
+        // BLOCK values at a time (a cache-friendly transpose).
+        for iy0 in (0..src_ny).step_by(BLOCK) {
+            let rows = BLOCK.min(src_ny - iy0);
+            for b in 0..rows {
+                let iy = iy0 + b;
+                self.row_real[..src_nx].copy_from_slice(&src[iy * src_nx..(iy + 1) * src_nx]);
+                self.row_real[src_nx..].fill(0.0);
+                // Lengths match the plan by construction: the call cannot fail.
+                let _ = self.r2c.process_with_scratch(
+                    &mut self.row_real,
+                    &mut self.block[b * kl..(b + 1) * kl],
+                    &mut self.scratch_real,
+                );
+            }
+            for kx in 0..kl {
+                let col = &mut self.spec[kx * py + iy0..kx * py + iy0 + rows];
+                for (b, c) in col.iter_mut().enumerate() {
+                    *c = self.block[b * kl + kx];
+                }
             }
         }
-        for kx in 0..self.kx_len {
+        for kx in 0..kl {
             self.spec[kx * py + src_ny..(kx + 1) * py].fill(Complex::default());
         }
         self.fwd
@@ -166,27 +194,35 @@ impl FftInfluence {
     /// u = A p: the combined normal displacement in m at the element centres for element
     /// pressures p in Pa (both row-major nx × ny).
     pub fn apply(&mut self, p: &[f64], u: &mut [f64]) {
+        self.products += 1;
         let (nx, ny, py) = (self.nx, self.ny, self.py);
         self.forward(p, nx, ny);
-        for (s, k) in self.spec.iter_mut().zip(&self.kernel_hat) {
+        for (s, &k) in self.spec.iter_mut().zip(&self.kernel_hat) {
             *s *= k;
         }
         self.inv
             .process_with_scratch(&mut self.spec, &mut self.scratch_y);
-        let last = self.kx_len - 1;
-        for iy in 0..ny {
-            for (kx, c) in self.row_spec.iter_mut().enumerate() {
-                *c = self.spec[kx * py + iy];
+        let kl = self.kx_len;
+        for iy0 in (0..ny).step_by(BLOCK) {
+            let rows = BLOCK.min(ny - iy0);
+            for kx in 0..kl {
+                let col = &self.spec[kx * py + iy0..kx * py + iy0 + rows];
+                for (b, c) in col.iter().enumerate() {
+                    self.block[b * kl + kx] = *c;
+                }
             }
-            // The product of two real signals' spectra: DC and Nyquist are real up to rounding.
-            self.row_spec[0].im = 0.0;
-            self.row_spec[last].im = 0.0;
-            let _ = self.c2r.process_with_scratch(
-                &mut self.row_spec,
-                &mut self.row_real,
-                &mut self.scratch_real,
-            );
-            u[iy * nx..(iy + 1) * nx].copy_from_slice(&self.row_real[..nx]);
+            for b in 0..rows {
+                let iy = iy0 + b;
+                let row = &mut self.block[b * kl..(b + 1) * kl];
+                // The product of two real signals' spectra: DC and Nyquist are real up to
+                // rounding.
+                row[0].im = 0.0;
+                row[kl - 1].im = 0.0;
+                let _ =
+                    self.c2r
+                        .process_with_scratch(row, &mut self.row_real, &mut self.scratch_real);
+                u[iy * nx..(iy + 1) * nx].copy_from_slice(&self.row_real[..nx]);
+            }
         }
     }
 }
@@ -257,8 +293,20 @@ pub fn solve_cg(
     let mut g_old = 1.0;
     let mut restart = true;
     let mut iterations = 0;
+    // u = A p is updated incrementally (u -= tau A t, plus single columns for the elements
+    // set to zero or re-admitted) so that each iteration needs one FFT product; it is
+    // recomputed by FFT when many elements changed, every REFRESH iterations, and before
+    // convergence is accepted.
+    const REFRESH: usize = 32;
+    const MAX_COLUMN_UPDATES: usize = 8;
+    let mut u_fresh = false;
+    let mut since_refresh = 0;
+    let mut changed: Vec<(usize, f64)> = Vec::new();
     loop {
-        op.apply(pressure, &mut u);
+        if !u_fresh && since_refresh == 0 {
+            op.apply(pressure, &mut u);
+            u_fresh = true;
+        }
         let mut n_c = 0usize;
         let mut mean = 0.0;
         for i in 0..n {
@@ -296,10 +344,16 @@ pub fn solve_cg(
         }
         let residual = (big_g / n_c as f64).sqrt() / scale;
         if residual <= settings.tolerance && !violation {
-            return Ok(GridOutcome {
-                approach_m: delta,
-                iterations,
-            });
+            if u_fresh {
+                return Ok(GridOutcome {
+                    approach_m: delta,
+                    iterations,
+                });
+            }
+            // Confirm with a freshly computed displacement.
+            since_refresh = 0;
+            u_fresh = false;
+            continue;
         }
         if iterations >= settings.max_iterations {
             return Err(ContactError::NoConvergence {
@@ -320,19 +374,20 @@ pub fn solve_cg(
         }
         g_old = big_g;
         op.apply(&t, &mut r);
-        if target_sum.is_some() {
-            let r_mean: f64 = (0..n)
+        let r_mean = if target_sum.is_some() {
+            (0..n)
                 .filter(|&i| pressure[i] > 0.0)
                 .map(|i| r[i])
                 .sum::<f64>()
-                / n_c as f64;
-            r.iter_mut().for_each(|ri| *ri -= r_mean);
-        }
+                / n_c as f64
+        } else {
+            0.0
+        };
         let (mut num, mut den) = (0.0, 0.0);
         for i in 0..n {
             if pressure[i] > 0.0 {
                 num += g[i] * t[i];
-                den += r[i] * t[i];
+                den += (r[i] - r_mean) * t[i];
             }
         }
         if !(den > 0.0 && den.is_finite()) {
@@ -342,13 +397,34 @@ pub fn solve_cg(
         }
         let tau = num / den;
         restart = false;
+        changed.clear();
         for i in 0..n {
             if pressure[i] > 0.0 {
-                pressure[i] = (pressure[i] - tau * t[i]).max(0.0);
+                let stepped = pressure[i] - tau * t[i];
+                if stepped < 0.0 {
+                    changed.push((i, -stepped));
+                    pressure[i] = 0.0;
+                } else {
+                    pressure[i] = stepped;
+                }
             } else if g[i] < 0.0 {
                 pressure[i] = -tau * g[i];
+                changed.push((i, pressure[i]));
                 restart = true;
             }
+        }
+        since_refresh += 1;
+        if changed.len() > MAX_COLUMN_UPDATES || since_refresh >= REFRESH {
+            since_refresh = 0;
+            u_fresh = false;
+        } else {
+            for (ui, ri) in u.iter_mut().zip(&r) {
+                *ui -= tau * ri;
+            }
+            for &(k, dp) in &changed {
+                op.add_column(k, dp, &mut u);
+            }
+            u_fresh = false;
         }
         if let Some(s) = target_sum {
             let sum: f64 = pressure.iter().sum();
@@ -357,7 +433,9 @@ pub fn solve_cg(
                     "CG pressure vanished under a prescribed force".to_string(),
                 ));
             }
-            pressure.iter_mut().for_each(|p| *p *= s / sum);
+            let factor = s / sum;
+            pressure.iter_mut().for_each(|p| *p *= factor);
+            u.iter_mut().for_each(|ui| *ui *= factor);
         }
     }
 }
