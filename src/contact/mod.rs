@@ -16,6 +16,7 @@
 //! [`pca`].
 
 pub mod active_set;
+pub mod analytic_profile;
 pub mod cg_fft;
 pub mod hertz;
 pub mod influence;

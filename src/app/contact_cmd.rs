@@ -1,0 +1,438 @@
+//! `railimpact contact`: static wheel/rail contact of the scenario's wheel on its rail for a
+//! list of approaches, Hertz and/or non-Hertz; writes `contact_curve.csv` and, for the largest
+//! approach, `pressure.csv` and `pressure.png`.
+//!
+//! Geometry: until the geometry module provides the measured surface, the profile difference
+//! is analytic ([`AnalyticProfile`]): cylindrical wheel on the crowned rail, with the first of
+//! the scenario's `wheel_surface.flats` (if any), rotated by the wheel angle. A measured map
+//! or profile files in the scenario are reported as not used.
+
+use crate::Scenario;
+use crate::contact::analytic_profile::{AnalyticFlat, AnalyticProfile};
+use crate::contact::{
+    ContactSolution, HertzContact, NonHertzSolver, PressureField, ProfileDifference,
+};
+use crate::output::atomic::{produce_atomic, write_atomic};
+use crate::output::plot::{FONT, ensure_font};
+use anyhow::{Context, Result, anyhow, bail};
+use plotters::prelude::*;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Which contact model(s) to evaluate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ContactModel {
+    /// Hertz: F = C_H delta^1.5 of the smooth wheel (paper eq. 10).
+    Hertz,
+    /// Non-Hertz influence-coefficient model (paper section 4).
+    Nonhertz,
+    /// Both, Hertz rows first.
+    Both,
+}
+
+/// Options of the `contact` command.
+#[derive(Debug, Clone)]
+pub struct ContactOptions {
+    /// Scenario file; the built-in default when `None`.
+    pub scenario: Option<PathBuf>,
+    /// Output directory.
+    pub out: PathBuf,
+    /// Model(s).
+    pub model: ContactModel,
+    /// Approaches from first touch in um: comma-separated, or `start:stop:step`.
+    pub approach_um: String,
+    /// Wheel rotation from "flat centre at the bottom" in rad.
+    pub wheel_angle_rad: f64,
+    /// Element size (length and width) in mm, overriding `[contact.nonhertz]`.
+    pub element_mm: Option<f64>,
+}
+
+/// Default approach list of the command, in um from first touch.
+pub const DEFAULT_APPROACH_UM: &str = "5:100:5";
+
+/// Parse an approach list in um: `a,b,c` or `start:stop:step` (stop included when reached
+/// within 1e-9 of a step). Values must be finite and >= 0.
+pub fn parse_approach_list(text: &str) -> Result<Vec<f64>> {
+    let bad = |why: &str| anyhow!("--approach-um `{text}`: {why}");
+    let values: Vec<f64> = if text.contains(':') {
+        let parts: Vec<&str> = text.split(':').collect();
+        if parts.len() != 3 {
+            return Err(bad("a range is start:stop:step"));
+        }
+        let num = |s: &str| {
+            s.trim()
+                .parse::<f64>()
+                .map_err(|_| bad(&format!("`{s}` is not a number")))
+        };
+        let (start, stop, step) = (num(parts[0])?, num(parts[1])?, num(parts[2])?);
+        if !(step > 0.0
+            && step.is_finite()
+            && stop >= start
+            && start.is_finite()
+            && stop.is_finite())
+        {
+            return Err(bad("expected start <= stop and step > 0"));
+        }
+        let n = ((stop - start) / step + 1e-9).floor() as usize;
+        if n > 100_000 {
+            return Err(bad("more than 100000 approaches"));
+        }
+        (0..=n).map(|k| start + k as f64 * step).collect()
+    } else {
+        text.split(',')
+            .map(|s| {
+                s.trim()
+                    .parse::<f64>()
+                    .map_err(|_| bad(&format!("`{s}` is not a number")))
+            })
+            .collect::<Result<_>>()?
+    };
+    if values.is_empty() || values.iter().any(|v| !(v.is_finite() && *v >= 0.0)) {
+        return Err(bad("approaches must be finite and >= 0"));
+    }
+    Ok(values)
+}
+
+/// One row of `contact_curve.csv`.
+struct Row {
+    model: &'static str,
+    approach_m: f64,
+    force_n: f64,
+    area_m2: f64,
+    max_pressure_pa: f64,
+    x_min_m: f64,
+    x_max_m: f64,
+    y_max_m: f64,
+    elements: usize,
+    iterations: usize,
+    solve_ms: f64,
+}
+
+/// Run the command; returns the paths written.
+pub fn run(o: &ContactOptions) -> Result<Vec<PathBuf>> {
+    let mut scenario = Scenario::load_or_default(o.scenario.as_deref())?;
+    if let Some(mm) = o.element_mm {
+        scenario.contact.nonhertz.element_length_m = mm * 1e-3;
+        scenario.contact.nonhertz.element_width_m = mm * 1e-3;
+        scenario
+            .validate()
+            .with_context(|| format!("--element-mm {mm}"))?;
+    }
+    let approaches_um = parse_approach_list(&o.approach_um)?;
+    let r = scenario.vehicle.wheel_radius_m;
+    if !scenario.wheel_surface.measured_map.is_empty() {
+        eprintln!(
+            "note: measured map `{}` not used: the contact command uses the analytic wheel \
+             (smooth, or the first theoretical flat) until the geometry module is merged",
+            scenario.wheel_surface.measured_map
+        );
+    }
+    if scenario.profiles.wheel_profile != "cylindrical" || scenario.profiles.rail_profile != "crown"
+    {
+        eprintln!(
+            "note: profile files not used: cylindrical wheel on a crown of rail_crown_radius_m"
+        );
+    }
+    let flat = scenario
+        .wheel_surface
+        .flats
+        .first()
+        .map(|f| AnalyticFlat::from_config(f, r));
+    let profile = AnalyticProfile::new(
+        r,
+        scenario.profiles.rail_crown_radius_m,
+        flat,
+        o.wheel_angle_rad,
+    )?;
+    let h_min = first_touch_m(&profile, scenario.contact.nonhertz.search_half_length_m);
+    let hertz = HertzContact::from_scenario(&scenario)?;
+    let mut rows = Vec::new();
+    let largest = approaches_um.iter().copied().fold(0.0, f64::max) * 1e-6;
+    let mut field: Option<(PressureField, &'static str, f64)> = None;
+    if o.model != ContactModel::Nonhertz {
+        for &a_um in &approaches_um {
+            let delta = a_um * 1e-6;
+            let t = Instant::now();
+            let force_n = hertz.force_n(delta);
+            let (a, b) = hertz.semi_axes_m(force_n);
+            let p0 = hertz.peak_pressure_pa(force_n);
+            let solve_ms = t.elapsed().as_secs_f64() * 1e3;
+            rows.push(Row {
+                model: "hertz",
+                approach_m: delta,
+                force_n,
+                area_m2: hertz.area_m2(force_n),
+                max_pressure_pa: p0,
+                x_min_m: if a > 0.0 { -a } else { 0.0 },
+                x_max_m: a,
+                y_max_m: b,
+                elements: 0,
+                iterations: 0,
+                solve_ms,
+            });
+        }
+        let f = hertz.force_n(largest);
+        field = Some((
+            hertz_field(
+                &hertz,
+                f,
+                scenario.contact.nonhertz.element_length_m,
+                scenario.contact.nonhertz.element_width_m,
+            ),
+            "Hertz",
+            largest,
+        ));
+    }
+    if o.model != ContactModel::Hertz {
+        let mut solver = NonHertzSolver::from_scenario(&scenario)?;
+        let mut best: Option<(f64, ContactSolution)> = None;
+        for &a_um in &approaches_um {
+            let delta = a_um * 1e-6;
+            solver.set_keep_pressure(delta == largest);
+            let t = Instant::now();
+            let s = solver
+                .solve_approach(&profile, h_min + delta)
+                .with_context(|| format!("non-Hertz solve at approach {a_um} um"))?;
+            let solve_ms = t.elapsed().as_secs_f64() * 1e3;
+            rows.push(Row {
+                model: "nonhertz",
+                approach_m: delta,
+                force_n: s.force_n,
+                area_m2: s.area_m2,
+                max_pressure_pa: s.max_pressure_pa,
+                x_min_m: s.x_min_m,
+                x_max_m: s.x_max_m,
+                y_max_m: s.y_max_m,
+                elements: s.elements,
+                iterations: s.iterations,
+                solve_ms,
+            });
+            if delta == largest {
+                best = Some((delta, s));
+            }
+        }
+        if let Some((delta, s)) = best
+            && let Some(p) = s.pressure
+        {
+            field = Some((p, "non-Hertz", delta));
+        }
+    }
+    let mut written = Vec::new();
+    let curve = o.out.join("contact_curve.csv");
+    write_curve(&curve, &rows)?;
+    written.push(curve);
+    if let Some((p, model, delta)) = field {
+        let csv = o.out.join("pressure.csv");
+        write_pressure_csv(&csv, &p)?;
+        written.push(csv);
+        let png = o.out.join("pressure.png");
+        plot_pressure(
+            &png,
+            &p,
+            &format!("{model} contact pressure, approach {:.1} um", delta * 1e6),
+        )?;
+        written.push(png);
+    }
+    Ok(written)
+}
+
+/// min h over the search window along y = 0 (the crown's lowest line) by a 1 um scan; the
+/// error of the sampled minimum is below curvature * (0.5 um)^2 / 2, about 1e-13 m.
+fn first_touch_m(profile: &AnalyticProfile, half_length_m: f64) -> f64 {
+    let n = (2.0 * half_length_m / 1e-6).ceil() as usize;
+    (0..=n)
+        .map(|k| profile.h_m(-half_length_m + k as f64 * 1e-6, 0.0))
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// The Hertz pressure p0 sqrt(1 - x^2/a^2 - y^2/b^2) at the element centres of a grid
+/// covering the ellipse.
+fn hertz_field(hertz: &HertzContact, force_n: f64, dx: f64, dy: f64) -> PressureField {
+    let (a, b) = hertz.semi_axes_m(force_n);
+    let p0 = hertz.peak_pressure_pa(force_n);
+    let (ix, iy) = ((a / dx).ceil() as i64 + 2, (b / dy).ceil() as i64 + 2);
+    let (nx, ny) = ((2 * ix + 1) as usize, (2 * iy + 1) as usize);
+    let mut pressure_pa = Vec::with_capacity(nx * ny);
+    for j in -iy..=iy {
+        for i in -ix..=ix {
+            let (x, y) = (i as f64 * dx, j as f64 * dy);
+            let s = if a > 0.0 {
+                1.0 - (x / a).powi(2) - (y / b).powi(2)
+            } else {
+                -1.0
+            };
+            pressure_pa.push(if s > 0.0 { p0 * s.sqrt() } else { 0.0 });
+        }
+    }
+    PressureField {
+        x0_m: -(ix as f64) * dx,
+        y0_m: -(iy as f64) * dy,
+        dx_m: dx,
+        dy_m: dy,
+        nx,
+        ny,
+        pressure_pa,
+    }
+}
+
+fn write_curve(path: &Path, rows: &[Row]) -> Result<()> {
+    write_atomic(path, |out| {
+        writeln!(
+            out,
+            "model,approach_m,force_n,contact_area_m2,max_pressure_pa,x_min_m,x_max_m,y_max_m,elements,iterations,solve_ms"
+        )?;
+        for r in rows {
+            writeln!(
+                out,
+                "{},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{},{},{:.4}",
+                r.model,
+                r.approach_m,
+                r.force_n,
+                r.area_m2,
+                r.max_pressure_pa,
+                r.x_min_m,
+                r.x_max_m,
+                r.y_max_m,
+                r.elements,
+                r.iterations,
+                r.solve_ms
+            )?;
+        }
+        Ok(())
+    })
+}
+
+fn write_pressure_csv(path: &Path, p: &PressureField) -> Result<()> {
+    write_atomic(path, |out| {
+        writeln!(out, "x_m,y_m,pressure_pa")?;
+        for j in 0..p.ny {
+            for i in 0..p.nx {
+                writeln!(
+                    out,
+                    "{:.9e},{:.9e},{:.9e}",
+                    p.x0_m + i as f64 * p.dx_m,
+                    p.y0_m + j as f64 * p.dy_m,
+                    p.pressure_pa[j * p.nx + i]
+                )?;
+            }
+        }
+        Ok(())
+    })
+}
+
+/// Perceptually ordered colour ramp (viridis anchors) for t in [0, 1].
+fn ramp(t: f64) -> RGBColor {
+    const ANCHORS: [(f64, f64, f64); 5] = [
+        (68.0, 1.0, 84.0),
+        (59.0, 82.0, 139.0),
+        (33.0, 145.0, 140.0),
+        (94.0, 201.0, 98.0),
+        (253.0, 231.0, 37.0),
+    ];
+    let t = t.clamp(0.0, 1.0) * (ANCHORS.len() - 1) as f64;
+    let k = (t.floor() as usize).min(ANCHORS.len() - 2);
+    let f = t - k as f64;
+    let (a, b) = (ANCHORS[k], ANCHORS[k + 1]);
+    let mix = |u: f64, v: f64| (u + f * (v - u)).round() as u8;
+    RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
+}
+
+fn plot_pressure(path: &Path, p: &PressureField, title: &str) -> Result<()> {
+    ensure_font();
+    let pmax = p.pressure_pa.iter().copied().fold(0.0, f64::max);
+    if pmax <= 0.0 {
+        bail!("no pressure to plot (zero force at the largest approach)");
+    }
+    let mm = 1e3;
+    let x_lo = (p.x0_m - 0.5 * p.dx_m) * mm;
+    let x_hi = (p.x0_m + (p.nx as f64 - 0.5) * p.dx_m) * mm;
+    let y_lo = (p.y0_m - 0.5 * p.dy_m) * mm;
+    let y_hi = (p.y0_m + (p.ny as f64 - 0.5) * p.dy_m) * mm;
+    produce_atomic(path, |tmp| {
+        let root = BitMapBackend::new(tmp, (1000, 640)).into_drawing_area();
+        let err = |e: &dyn std::fmt::Display| anyhow!("{e}");
+        root.fill(&WHITE).map_err(|e| err(&e))?;
+        let (main, bar) = root.split_horizontally(880);
+        let mut chart = ChartBuilder::on(&main)
+            .caption(title, (FONT, 22))
+            .margin(12)
+            .x_label_area_size(45)
+            .y_label_area_size(60)
+            .build_cartesian_2d(x_lo..x_hi, y_lo..y_hi)
+            .map_err(|e| err(&e))?;
+        chart
+            .configure_mesh()
+            .x_desc("x along the rail (mm)")
+            .y_desc("y across the rail (mm)")
+            .label_style((FONT, 14))
+            .axis_desc_style((FONT, 16))
+            .disable_mesh()
+            .draw()
+            .map_err(|e| err(&e))?;
+        chart
+            .draw_series((0..p.ny).flat_map(|j| {
+                (0..p.nx).map(move |i| {
+                    let x = (p.x0_m + (i as f64 - 0.5) * p.dx_m) * mm;
+                    let y = (p.y0_m + (j as f64 - 0.5) * p.dy_m) * mm;
+                    let v = p.pressure_pa[j * p.nx + i];
+                    let colour = if v > 0.0 {
+                        ramp(v / pmax)
+                    } else {
+                        RGBColor(235, 235, 235)
+                    };
+                    Rectangle::new(
+                        [(x, y), (x + p.dx_m * mm, y + p.dy_m * mm)],
+                        colour.filled(),
+                    )
+                })
+            }))
+            .map_err(|e| err(&e))?;
+        let mut scale = ChartBuilder::on(&bar)
+            .margin_top(50)
+            .margin_bottom(57)
+            .margin_right(10)
+            .y_label_area_size(60)
+            .caption("MPa", (FONT, 16))
+            .build_cartesian_2d(0.0..1.0, 0.0..pmax * 1e-6)
+            .map_err(|e| err(&e))?;
+        scale
+            .configure_mesh()
+            .disable_x_axis()
+            .disable_mesh()
+            .label_style((FONT, 14))
+            .draw()
+            .map_err(|e| err(&e))?;
+        let steps = 100;
+        scale
+            .draw_series((0..steps).map(|k| {
+                let lo = pmax * 1e-6 * k as f64 / steps as f64;
+                let hi = pmax * 1e-6 * (k + 1) as f64 / steps as f64;
+                Rectangle::new(
+                    [(0.0, lo), (1.0, hi)],
+                    ramp((k as f64 + 0.5) / steps as f64).filled(),
+                )
+            }))
+            .map_err(|e| err(&e))?;
+        root.present().map_err(|e| err(&e))
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn approach_lists() {
+        assert_eq!(
+            parse_approach_list("10, 20,30").unwrap(),
+            vec![10.0, 20.0, 30.0]
+        );
+        let r = parse_approach_list("0:1:0.25").unwrap();
+        assert_eq!(r, vec![0.0, 0.25, 0.5, 0.75, 1.0]);
+        assert_eq!(parse_approach_list("5:100:5").unwrap().len(), 20);
+        for bad in ["", "a", "1:2", "3:1:1", "0:1:0", "-1", "1,,2"] {
+            let e = parse_approach_list(bad).unwrap_err().to_string();
+            assert!(e.contains("--approach-um"), "{bad}: {e}");
+        }
+    }
+}
