@@ -265,19 +265,25 @@ pub fn solve_cg(
         Load::Approach(_) => None,
     };
     let cold = pressure.iter().all(|&p| p <= 0.0);
+    let mut u_fresh = false;
     match load {
         Load::Approach(delta) => {
             if cold {
-                // Interpenetration shape, scaled to minimise the energy along it.
+                // Start from the interpenetration shape.
                 for (p, &hi) in pressure.iter_mut().zip(h) {
                     *p = (delta - hi).max(0.0);
                 }
-                op.apply(pressure, &mut u);
-                let num: f64 = pressure.iter().zip(h).map(|(p, hi)| p * (delta - hi)).sum();
-                let den: f64 = pressure.iter().zip(&u).map(|(p, ui)| p * ui).sum();
-                if den > 0.0 {
-                    pressure.iter_mut().for_each(|p| *p *= num / den);
-                }
+            }
+            // Scale the starting shape (interpenetration, or the previous solution) to
+            // minimise the energy along it: s = p'(delta - h) / p'Ap.
+            op.apply(pressure, &mut u);
+            let num: f64 = pressure.iter().zip(h).map(|(p, hi)| p * (delta - hi)).sum();
+            let den: f64 = pressure.iter().zip(&u).map(|(p, ui)| p * ui).sum();
+            if den > 0.0 && num > 0.0 {
+                let s = num / den;
+                pressure.iter_mut().for_each(|p| *p *= s);
+                u.iter_mut().for_each(|ui| *ui *= s);
+                u_fresh = true;
             }
         }
         Load::Force(_) => {
@@ -299,7 +305,6 @@ pub fn solve_cg(
     // convergence is accepted.
     const REFRESH: usize = 32;
     const MAX_COLUMN_UPDATES: usize = 8;
-    let mut u_fresh = false;
     let mut since_refresh = 0;
     let mut changed: Vec<(usize, f64)> = Vec::new();
     loop {
