@@ -2,6 +2,7 @@
 //! its outputs through [`crate::output`]. The CLI parsing itself lives in `main.rs`.
 
 pub mod cache_cmd;
+pub mod contact_cmd;
 pub mod flat_cmd;
 pub mod geometry_cmd;
 pub mod receptance_cmd;
