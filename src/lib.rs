@@ -17,5 +17,6 @@
 pub mod app;
 pub mod output;
 pub mod scenario;
+pub mod signal;
 
 pub use scenario::Scenario;

@@ -15,6 +15,7 @@ mod track;
 
 pub use contact::{ContactConfig, HertzInputConfig, NonHertzConfig, NonHertzSolverKind};
 pub use geometry::{FlatConfig, FlatShape, ProfilesConfig, RoughnessConfig, WheelSurfaceConfig};
+pub use simulation::SpectralWindow;
 pub use simulation::{SignalConfig, SimulationConfig};
 pub use track::{EndCondition, MeshConfig, ModesConfig, RailConfig, SupportConfig, VehicleConfig};
 

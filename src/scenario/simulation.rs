@@ -79,6 +79,8 @@ pub struct SignalConfig {
     pub force_reference_n: f64,
     /// Reference acceleration in m/s^2 for acceleration levels.
     pub acceleration_reference_m_s2: f64,
+    /// Window applied over the analysis interval (one wheel revolution) before the FFT.
+    pub window: SpectralWindow,
 }
 
 impl Default for SignalConfig {
@@ -88,6 +90,7 @@ impl Default for SignalConfig {
             band_max_hz: 5000.0,
             force_reference_n: 1.0,
             acceleration_reference_m_s2: 1e-6,
+            window: SpectralWindow::Rectangular,
         }
     }
 }
@@ -108,4 +111,16 @@ impl SignalConfig {
             self.acceleration_reference_m_s2,
         )
     }
+}
+
+/// Time window applied to the analysis interval before the FFT.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SpectralWindow {
+    /// Uniform weight: right for a transient that starts and decays within the interval
+    /// (the impact response over one wheel revolution); the default.
+    Rectangular,
+    /// Hann window `sin^2(pi n / N)`, renormalised by its mean square: less leakage for
+    /// stationary signals, but it attenuates events near the interval's ends.
+    Hann,
 }
