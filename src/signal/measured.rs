@@ -5,7 +5,8 @@
 //! centre in Hz (nominal, exact base-10 or base-2 centre: matched to a band within
 //! [`CENTRE_TOLERANCE`]) and the band level in dB re the scenario's reference
 //! (`signal.acceleration_reference_m_s2`, 1e-6 m/s^2 by default). Lines starting with `#` are
-//! comments; fields may be padded with spaces. Bands may come in any order, each at most once.
+//! comments, blank lines are skipped, fields may be padded with spaces (no quoting). Bands
+//! may come in any order, each at most once.
 
 use super::ThirdOctaveBand;
 use super::analysis::ModelSpectra;
@@ -79,32 +80,35 @@ impl MeasuredSpectrum {
             column_name: MEASURED_HEADER[column - 1].to_string(),
             message,
         };
-        let mut csv = csv::ReaderBuilder::new()
-            .has_headers(false)
-            .flexible(true)
-            .comment(Some(b'#'))
-            .trim(csv::Trim::All)
-            .from_reader(reader);
-        let mut records = csv.records();
-        let header = match records.next() {
-            None => {
-                return Err(file_error(
-                    "empty file: expected the header `band_centre_hz,level_db`".into(),
-                ));
-            }
-            Some(r) => r.map_err(|e| file_error(format!("cannot read: {e}")))?,
+        let mut text = String::new();
+        let mut reader = reader;
+        reader
+            .read_to_string(&mut text)
+            .map_err(|e| file_error(format!("cannot read as UTF-8 text: {e}")))?;
+        // Numbered lines with content: comments (`#`) and blank lines skipped, a byte-order
+        // mark ignored, fields trimmed.
+        let mut rows = text
+            .trim_start_matches('\u{feff}')
+            .lines()
+            .enumerate()
+            .map(|(i, l)| (i as u64 + 1, l.trim()))
+            .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'))
+            .map(|(n, l)| (n, l.split(',').map(str::trim).collect::<Vec<&str>>()));
+        let Some((header_line, header)) = rows.next() else {
+            return Err(file_error(
+                "empty file: expected the header `band_centre_hz,level_db`".into(),
+            ));
         };
-        let header_line = header.position().map_or(1, |p| p.line());
         for (i, name) in MEASURED_HEADER.iter().enumerate() {
             match header.get(i) {
-                Some(h) if h == *name => {}
+                Some(h) if h == name => {}
                 found => {
                     return Err(at(
                         header_line,
                         i + 1,
                         format!(
                             "header field is `{}`, expected `{name}` (header `band_centre_hz,level_db`)",
-                            found.unwrap_or("")
+                            found.unwrap_or(&"")
                         ),
                     ));
                 }
@@ -118,9 +122,7 @@ impl MeasuredSpectrum {
         }
 
         let mut bands: Vec<MeasuredBand> = Vec::new();
-        for record in records {
-            let record = record.map_err(|e| file_error(format!("cannot read: {e}")))?;
-            let line = record.position().map_or(0, |p| p.line());
+        for (line, record) in rows {
             if record.len() != 2 {
                 return Err(MeasuredSpectrumError::File {
                     source_name: source.to_string(),
@@ -131,7 +133,7 @@ impl MeasuredSpectrum {
                 });
             }
             let number = |column: usize| -> Result<f64, MeasuredSpectrumError> {
-                let text = &record[column - 1];
+                let text = record[column - 1];
                 let value: f64 = text
                     .parse()
                     .map_err(|_| at(line, column, format!("`{text}` is not a number")))?;
