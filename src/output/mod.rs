@@ -3,3 +3,6 @@
 
 pub mod atomic;
 pub mod plot;
+pub mod report;
+pub mod run_plots;
+pub mod spectra_csv;

@@ -78,7 +78,16 @@ impl Series {
     }
 }
 
-/// An axis: label (with unit), scale, optional fixed range.
+/// A labelled tick mark (with a bold grid line) at a given axis value.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Tick {
+    /// Position on the axis.
+    pub value: f64,
+    /// Text under the tick, e.g. "31.5" or "1k".
+    pub label: String,
+}
+
+/// An axis: label (with unit), scale, optional fixed range, optional explicit ticks.
 #[derive(Debug, Clone)]
 pub struct Axis {
     /// Axis label including the unit, e.g. "Frequency (Hz)".
@@ -87,6 +96,11 @@ pub struct Axis {
     pub log: bool,
     /// Fixed range; `None` fits the data.
     pub range: Option<(f64, f64)>,
+    /// Explicit labelled ticks; empty = chosen automatically. Supported on a logarithmic
+    /// horizontal axis (one-third-octave band centres); refused elsewhere when rendering.
+    pub ticks: Vec<Tick>,
+    /// Positions of light grid lines without labels, used with `ticks`.
+    pub minor_ticks: Vec<f64>,
 }
 
 impl Axis {
@@ -96,6 +110,8 @@ impl Axis {
             label: label.into(),
             log: false,
             range: None,
+            ticks: Vec::new(),
+            minor_ticks: Vec::new(),
         }
     }
 
@@ -105,12 +121,21 @@ impl Axis {
             label: label.into(),
             log: true,
             range: None,
+            ticks: Vec::new(),
+            minor_ticks: Vec::new(),
         }
     }
 
     /// The same axis with a fixed range.
     pub fn with_range(mut self, lo: f64, hi: f64) -> Self {
         self.range = Some((lo, hi));
+        self
+    }
+
+    /// The same axis with explicit labelled ticks and unlabelled light grid lines.
+    pub fn with_ticks(mut self, ticks: Vec<Tick>, minor_ticks: Vec<f64>) -> Self {
+        self.ticks = ticks;
+        self.minor_ticks = minor_ticks;
         self
     }
 }
@@ -204,6 +229,25 @@ impl LineChart {
         root.fill(&WHITE).map_err(|e| anyhow!("{e}"))?;
         let (x0, x1) = self.range(&self.x, |s| &s.x)?;
         let (y0, y1) = self.range(&self.y, |s| &s.y)?;
+        if !self.y.ticks.is_empty() || (!self.x.ticks.is_empty() && !self.x.log) {
+            return Err(anyhow!(
+                "chart '{}': explicit ticks are supported on a logarithmic horizontal axis only",
+                self.title
+            ));
+        }
+        if !self.x.ticks.is_empty() {
+            let xr = || {
+                (x0..x1)
+                    .log_scale()
+                    .with_key_points(self.x.ticks.iter().map(|t| t.value).collect())
+                    .with_light_points(self.x.minor_ticks.iter().copied())
+            };
+            return if self.y.log {
+                self.render_in(root, xr(), (y0..y1).log_scale())
+            } else {
+                self.render_in(root, xr(), y0..y1)
+            };
+        }
         match (self.x.log, self.y.log) {
             (false, false) => self.render_in(root, x0..x1, y0..y1),
             (true, false) => self.render_in(root, (x0..x1).log_scale(), y0..y1),
@@ -229,15 +273,23 @@ impl LineChart {
             .y_label_area_size(90)
             .build_cartesian_2d(xr, yr)
             .map_err(err)?;
-        chart
-            .configure_mesh()
-            .x_desc(&self.x.label)
+        let tick_label = |v: &f64| {
+            self.x
+                .ticks
+                .iter()
+                .find(|t| (t.value - v).abs() <= 1e-9 * t.value.abs())
+                .map_or_else(String::new, |t| t.label.clone())
+        };
+        let mut mesh = chart.configure_mesh();
+        mesh.x_desc(&self.x.label)
             .y_desc(&self.y.label)
             .label_style((FONT, 17))
             .axis_desc_style((FONT, 20))
-            .light_line_style(RGBColor(235, 235, 235))
-            .draw()
-            .map_err(err)?;
+            .light_line_style(RGBColor(235, 235, 235));
+        if !self.x.ticks.is_empty() {
+            mesh.x_label_formatter(&tick_label);
+        }
+        mesh.draw().map_err(err)?;
         for (i, s) in self.series.iter().enumerate() {
             let color = PALETTE[i % PALETTE.len()];
             let points =
@@ -329,6 +381,32 @@ mod tests {
         }
         // No temporary files left behind.
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 2);
+    }
+
+    #[test]
+    fn explicit_ticks_label_a_log_axis() {
+        let dir = tempfile::tempdir().unwrap();
+        let ticks = vec![
+            Tick {
+                value: 31.6228,
+                label: "31.5".into(),
+            },
+            Tick {
+                value: 1000.0,
+                label: "1k".into(),
+            },
+        ];
+        let mut c = chart(true);
+        c.x = c.x.with_ticks(ticks.clone(), vec![50.0, 500.0]);
+        c.save(&dir.path().join("t.svg")).unwrap();
+        let svg = std::fs::read_to_string(dir.path().join("t.svg")).unwrap();
+        // The SVG backend writes each text on its own line.
+        assert!(svg.contains("\n31.5\n") && svg.contains("\n1k\n"));
+        // Only the given labels: the automatic ones (e.g. "100") are gone.
+        assert!(!svg.contains("\n100\n"));
+        let mut linear = chart(false);
+        linear.x = linear.x.with_ticks(ticks, vec![]);
+        assert!(linear.save(&dir.path().join("l.svg")).is_err());
     }
 
     #[test]

@@ -1,0 +1,288 @@
+//! The plots of `railimpact run`, each as PNG and SVG, both contact models overlaid:
+//!
+//! - `force_time`: contact force around the flat vs wheel position along the rail (paper
+//!   Fig. 7), with the static load for reference;
+//! - `force_spectrum`: one-third-octave contact-force levels over one wheel revolution
+//!   (Fig. 8);
+//! - `acceleration_spectrum`: one-third-octave rail-acceleration levels at the accelerometer
+//!   over the same revolution (Fig. 9), with the measured spectrum when given;
+//! - `acceleration_time`: the rail acceleration over the analysis window.
+//!
+//! Band levels are drawn at the exact band centres on a logarithmic frequency axis labelled
+//! with the nominal octave-band centres (grid lines at every one-third-octave band). Long time
+//! histories are thinned to the minimum and maximum of each of [`TIME_PLOT_BUCKETS`] slices,
+//! which keeps every peak visible at screen resolution.
+
+use super::plot::{Axis, LineChart, Mark, Series, Tick};
+use super::report::reference_text;
+use super::spectra_csv::ordered;
+use crate::signal::{AnalysisWindow, BandSpectrum, MeasuredSpectrum, ModelHistory, ModelSpectra};
+use anyhow::{Result, bail};
+use std::path::{Path, PathBuf};
+
+/// Number of slices a time history is thinned to (two points each) for plotting.
+pub const TIME_PLOT_BUCKETS: usize = 1500;
+
+/// Fraction of the largest force deviation from the static load that marks the impact
+/// region shown in `force_time`.
+pub const IMPACT_THRESHOLD: f64 = 0.05;
+
+/// Legend name of a contact model.
+pub fn model_label(model: &str) -> String {
+    match model {
+        "hertz" => "Hertzian contact".into(),
+        "nonhertz" => "non-Hertzian contact".into(),
+        other => other.into(),
+    }
+}
+
+/// Thin `(x, y)` to the minimum and maximum of `y` in each of `buckets` consecutive slices,
+/// in their original order (a series shorter than `2 buckets` is returned unchanged).
+pub fn decimate_min_max(x: &[f64], y: &[f64], buckets: usize) -> (Vec<f64>, Vec<f64>) {
+    let n = x.len().min(y.len());
+    if buckets == 0 || n <= 2 * buckets {
+        return (x[..n].to_vec(), y[..n].to_vec());
+    }
+    let mut xs = Vec::with_capacity(2 * buckets);
+    let mut ys = Vec::with_capacity(2 * buckets);
+    for b in 0..buckets {
+        let (lo, hi) = (b * n / buckets, (b + 1) * n / buckets);
+        let slice = &y[lo..hi];
+        let imin = lo
+            + (0..slice.len())
+                .min_by(|&i, &j| slice[i].total_cmp(&slice[j]))
+                .unwrap_or(0);
+        let imax = lo
+            + (0..slice.len())
+                .max_by(|&i, &j| slice[i].total_cmp(&slice[j]))
+                .unwrap_or(0);
+        for i in if imin <= imax {
+            [imin, imax]
+        } else {
+            [imax, imin]
+        } {
+            xs.push(x[i]);
+            ys.push(y[i]);
+        }
+    }
+    (xs, ys)
+}
+
+/// Everything the run's plots are drawn from.
+#[derive(Debug, Clone, Copy)]
+pub struct RunPlots<'a> {
+    /// Time histories of the models that ran.
+    pub histories: &'a [ModelHistory<'a>],
+    /// Their band spectra (from [`crate::signal::analyse_model`]).
+    pub spectra: &'a [ModelSpectra],
+    /// The analysis window (one wheel revolution).
+    pub window: AnalysisWindow,
+    /// The measured rail-acceleration spectrum, if given.
+    pub measured: Option<&'a MeasuredSpectrum>,
+    /// Static wheel load F0 in N (drawn in `force_time`).
+    pub static_load_n: f64,
+}
+
+/// Stems of the plot files, in the order [`RunPlots::write_all`] writes them.
+pub const PLOT_STEMS: [&str; 4] = [
+    "force_time",
+    "force_spectrum",
+    "acceleration_spectrum",
+    "acceleration_time",
+];
+
+impl RunPlots<'_> {
+    /// Index range of a history's samples inside the analysis window.
+    fn window_range(&self, h: &ModelHistory) -> Result<std::ops::Range<usize>> {
+        h.check_lengths()?;
+        Ok(self.window.select(h.time_s)?.0)
+    }
+
+    /// The wheel positions `[x_lo, x_hi]` around the impact: where some model's force
+    /// deviates from the static load by more than [`IMPACT_THRESHOLD`] of the largest
+    /// deviation, widened by 30 % on each side and to at least 0.1 m; the whole window when
+    /// the force never deviates.
+    pub fn impact_region_m(&self) -> Result<(f64, f64)> {
+        let mut max_dev: f64 = 0.0;
+        let mut full = (f64::INFINITY, f64::NEG_INFINITY);
+        for h in self.histories {
+            let r = self.window_range(h)?;
+            for (x, f) in h.wheel_position_m[r.clone()]
+                .iter()
+                .zip(&h.contact_force_n[r])
+            {
+                max_dev = max_dev.max((f - self.static_load_n).abs());
+                full = (full.0.min(*x), full.1.max(*x));
+            }
+        }
+        if !(max_dev > 0.0) {
+            return Ok(full);
+        }
+        let mut region = (f64::INFINITY, f64::NEG_INFINITY);
+        for h in self.histories {
+            let r = self.window_range(h)?;
+            for (x, f) in h.wheel_position_m[r.clone()]
+                .iter()
+                .zip(&h.contact_force_n[r])
+            {
+                if (f - self.static_load_n).abs() > IMPACT_THRESHOLD * max_dev {
+                    region = (region.0.min(*x), region.1.max(*x));
+                }
+            }
+        }
+        let span = (region.1 - region.0).max(0.1 / 1.6);
+        let centre = 0.5 * (region.0 + region.1);
+        Ok((
+            (centre - 0.8 * span).max(full.0),
+            (centre + 0.8 * span).min(full.1),
+        ))
+    }
+
+    /// Contact force (kN) vs wheel position around the flat (paper Fig. 7).
+    pub fn force_time_chart(&self) -> Result<LineChart> {
+        let (lo, hi) = self.impact_region_m()?;
+        let mut series = Vec::new();
+        for h in self.histories {
+            let r = self.window_range(h)?;
+            let (x, f): (Vec<f64>, Vec<f64>) = h.wheel_position_m[r.clone()]
+                .iter()
+                .zip(&h.contact_force_n[r])
+                .filter(|(x, _)| (lo..=hi).contains(*x))
+                .map(|(x, f)| (*x, f / 1000.0))
+                .unzip();
+            let (x, f) = decimate_min_max(&x, &f, TIME_PLOT_BUCKETS);
+            series.push(Series::line(model_label(h.model), x, f));
+        }
+        series.push(
+            Series::line(
+                "static load",
+                vec![lo, hi],
+                vec![self.static_load_n / 1000.0; 2],
+            )
+            .with_mark(Mark::Dashed),
+        );
+        Ok(LineChart {
+            title: "Contact force around the wheel flat".into(),
+            x: Axis::linear("Wheel position along the rail (m)").with_range(lo, hi),
+            y: Axis::linear("Contact force (kN)"),
+            series,
+        })
+    }
+
+    /// Rail acceleration (m/s^2) vs time over the analysis window.
+    pub fn acceleration_time_chart(&self) -> Result<LineChart> {
+        let mut series = Vec::new();
+        for h in self.histories {
+            let r = self.window_range(h)?;
+            let (t, a) = decimate_min_max(
+                &h.time_s[r.clone()],
+                &h.rail_acceleration_m_s2[r],
+                TIME_PLOT_BUCKETS,
+            );
+            series.push(Series::line(model_label(h.model), t, a));
+        }
+        Ok(LineChart {
+            title: "Rail acceleration at the accelerometer, one wheel revolution".into(),
+            x: Axis::linear("Time (s)").with_range(self.window.start_s, self.window.end_s),
+            y: Axis::linear("Rail acceleration (m/s²)"),
+            series,
+        })
+    }
+
+    /// A band-level chart of one quantity of every model.
+    fn band_chart(
+        &self,
+        title: &str,
+        quantity: &str,
+        unit: &str,
+        pick: impl Fn(&ModelSpectra) -> &BandSpectrum,
+        measured: Option<&MeasuredSpectrum>,
+    ) -> Result<LineChart> {
+        let models = ordered(self.spectra);
+        let Some(first) = models.first() else {
+            bail!("{title}: no model spectra");
+        };
+        let spectrum = pick(first);
+        let (Some(lo), Some(hi)) = (spectrum.bands.first(), spectrum.bands.last()) else {
+            bail!("{title}: no bands");
+        };
+        let centres =
+            |s: &BandSpectrum| -> Vec<f64> { s.bands.iter().map(|b| b.centre_hz()).collect() };
+        let mut series: Vec<Series> = models
+            .iter()
+            .map(|m| {
+                let s = pick(m);
+                Series::line(model_label(&m.model), centres(s), s.levels_db())
+                    .with_mark(Mark::LinePoints)
+            })
+            .collect();
+        if let Some(measured) = measured {
+            let (x, y): (Vec<f64>, Vec<f64>) = measured
+                .bands
+                .iter()
+                .filter(|m| spectrum.bands.contains(&m.band))
+                .map(|m| (m.band.centre_hz(), m.level_db))
+                .unzip();
+            series.push(Series::line("measured", x, y).with_mark(Mark::LinePoints));
+        }
+        let ticks = spectrum
+            .bands
+            .iter()
+            .filter(|b| b.index.rem_euclid(3) == 0)
+            .map(|b| Tick {
+                value: b.centre_hz(),
+                label: b.label(),
+            })
+            .collect();
+        Ok(LineChart {
+            title: title.into(),
+            x: Axis::log("One-third-octave band centre frequency (Hz)")
+                .with_range(lo.lower_edge_hz(), hi.upper_edge_hz())
+                .with_ticks(ticks, centres(spectrum)),
+            y: Axis::linear(format!(
+                "{quantity} level (dB re {} {unit})",
+                reference_text(spectrum.reference)
+            )),
+            series,
+        })
+    }
+
+    /// One-third-octave contact-force levels (paper Fig. 8).
+    pub fn force_spectrum_chart(&self) -> Result<LineChart> {
+        self.band_chart(
+            "Contact force spectrum, one wheel revolution",
+            "Contact force",
+            "N",
+            |m| &m.force,
+            None,
+        )
+    }
+
+    /// One-third-octave rail-acceleration levels, with the measurement (paper Fig. 9).
+    pub fn acceleration_spectrum_chart(&self) -> Result<LineChart> {
+        self.band_chart(
+            "Rail acceleration spectrum, one wheel revolution",
+            "Rail acceleration",
+            "m/s²",
+            |m| &m.acceleration,
+            self.measured,
+        )
+    }
+
+    /// Write all four plots as `STEM.png` and `STEM.svg` in `dir`; returns the paths.
+    pub fn write_all(&self, dir: &Path) -> Result<Vec<PathBuf>> {
+        let charts = [
+            self.force_time_chart()?,
+            self.force_spectrum_chart()?,
+            self.acceleration_spectrum_chart()?,
+            self.acceleration_time_chart()?,
+        ];
+        let mut paths = Vec::new();
+        for (chart, stem) in charts.iter().zip(PLOT_STEMS) {
+            chart.save_png_and_svg(dir, stem)?;
+            paths.push(dir.join(format!("{stem}.png")));
+            paths.push(dir.join(format!("{stem}.svg")));
+        }
+        Ok(paths)
+    }
+}
