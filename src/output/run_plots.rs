@@ -115,7 +115,7 @@ impl RunPlots<'_> {
                 full = (full.0.min(*x), full.1.max(*x));
             }
         }
-        if !(max_dev > 0.0) {
+        if max_dev <= 0.0 {
             return Ok(full);
         }
         let mut region = (f64::INFINITY, f64::NEG_INFINITY);

@@ -69,6 +69,20 @@ impl AnalysisWindow {
         Ok(w)
     }
 
+    /// The window of `revolutions` wheel revolutions from `start_s`: duration
+    /// `revolutions * 2 pi R / V`.
+    pub fn wheel_revolutions(
+        start_s: f64,
+        revolutions: f64,
+        wheel_radius_m: f64,
+        speed_m_s: f64,
+    ) -> Result<Self, SignalError> {
+        Self::new(
+            start_s,
+            revolutions * 2.0 * std::f64::consts::PI * wheel_radius_m / speed_m_s,
+        )
+    }
+
     /// Duration `end_s - start_s` in s.
     pub fn duration_s(&self) -> f64 {
         self.end_s - self.start_s
@@ -100,7 +114,7 @@ impl AnalysisWindow {
             return Err(self.error(format!("only {} time samples", time_s.len())));
         }
         let step = (time_s[time_s.len() - 1] - time_s[0]) / (time_s.len() - 1) as f64;
-        if !(step > 0.0) {
+        if step <= 0.0 {
             return Err(self.error("time samples must increase"));
         }
         // Half-open interval, with a tolerance of 1e-6 step against rounding of t = n dt.
