@@ -221,7 +221,7 @@ fn band_energies_sum_to_total_energy() {
 #[test]
 fn band_levels_converge_with_zero_padding() {
     // The band integral of the window's spectrum must not depend on how finely the padded
-    // FFT samples it: with MIN_BINS_PER_BAND bins in the lowest band vs 16 times more, every
+    // FFT samples it: with MIN_BINS_PER_BAND bins in the lowest band vs 32 times more, every
     // band of an impact-like transient agrees within 0.01 dB.
     let fs = 1e5;
     let x = transient(fs, 0.172);
@@ -232,7 +232,7 @@ fn band_levels_converge_with_zero_padding() {
             NarrowbandSpectrum::compute(&x, fs, SpectralWindow::Rectangular, b0 / bins).unwrap();
         band_mean_squares(&s, &bands).unwrap()
     };
-    let reference = at(16.0 * MIN_BINS_PER_BAND);
+    let reference = at(32.0 * MIN_BINS_PER_BAND);
     let default = at(MIN_BINS_PER_BAND);
     let unpadded = at(1e-9); // no padding beyond the next power of two
     let diff = |a: &[f64]| {
@@ -242,7 +242,7 @@ fn band_levels_converge_with_zero_padding() {
             .fold(0.0f64, f64::max)
     };
     println!(
-        "padding: default vs 16x finer {:.2e} dB, unpadded vs 16x finer {:.3} dB",
+        "padding: default vs 32x finer {:.2e} dB, unpadded vs 32x finer {:.3} dB",
         diff(&default),
         diff(&unpadded)
     );

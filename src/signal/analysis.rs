@@ -8,8 +8,10 @@ use super::{NarrowbandSpectrum, SignalError, ThirdOctaveBand};
 use crate::scenario::{SignalConfig, SpectralWindow};
 
 /// The FFT is zero-padded until the lowest band spans at least this many bins, so the band
-/// integral of the window's spectrum no longer depends on the padding (see the tests).
-pub const MIN_BINS_PER_BAND: f64 = 16.0;
+/// integral of the window's spectrum no longer depends on the padding: for an impact-like
+/// transient over one revolution, 8 bins are within 1.3e-3 dB of 256 bins in every band,
+/// while no padding (one bin in the 25 Hz band) is 0.29 dB off (tests/signal_bands.rs).
+pub const MIN_BINS_PER_BAND: f64 = 8.0;
 
 /// Time histories of one contact model, one value per time sample, uniformly sampled.
 #[derive(Debug, Clone, Copy)]

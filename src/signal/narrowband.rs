@@ -18,6 +18,31 @@
 use super::SignalError;
 use crate::scenario::SpectralWindow;
 use realfft::RealFftPlanner;
+use std::cell::RefCell;
+
+thread_local! {
+    /// FFT plans are reused across calls (the run transforms several signals of one length).
+    static PLANNER: RefCell<RealFftPlanner<f64>> = RefCell::new(RealFftPlanner::new());
+}
+
+/// The smallest even number `>= n` of the form `2^a 3^b 5^c` (`a >= 1`).
+fn fast_even_length(n: usize) -> usize {
+    let mut best = n.max(2).next_power_of_two();
+    let mut p5 = 2;
+    while p5 < best {
+        let mut p35 = p5;
+        while p35 < best {
+            let mut m = p35;
+            while m < n {
+                m *= 2;
+            }
+            best = best.min(m);
+            p35 *= 3;
+        }
+        p5 *= 5;
+    }
+    best
+}
 
 /// One-sided mean-square spectrum of one window (see the module documentation).
 #[derive(Debug, Clone)]
@@ -32,7 +57,8 @@ pub struct NarrowbandSpectrum {
 
 impl NarrowbandSpectrum {
     /// The spectrum of `samples` taken at `sample_rate_hz`, with the given window, zero-padded
-    /// to a power-of-two length whose bin width is at most `max_bin_width_hz`. The mean of
+    /// to the shortest even length `2^a 3^b 5^c` (fast for the FFT) whose bin width is at most
+    /// `max_bin_width_hz`. The mean of
     /// the samples is removed first (a static value such as the preload is not vibration).
     /// The Hann window is renormalised by `mean(w^2)` so a stationary signal keeps its mean
     /// square.
@@ -82,7 +108,7 @@ impl NarrowbandSpectrum {
                 ),
             ));
         }
-        let m = n.max(wanted as usize).next_power_of_two();
+        let m = fast_even_length(n.max(wanted as usize));
 
         let mean = samples.iter().sum::<f64>() / n as f64;
         let weights: Vec<f64> = match window {
@@ -93,7 +119,7 @@ impl NarrowbandSpectrum {
         };
         let mean_w2 = weights.iter().map(|w| w * w).sum::<f64>() / n as f64;
 
-        let fft = RealFftPlanner::<f64>::new().plan_fft_forward(m);
+        let fft = PLANNER.with(|p| p.borrow_mut().plan_fft_forward(m));
         let mut input = fft.make_input_vec();
         for ((slot, x), w) in input.iter_mut().zip(samples).zip(&weights) {
             *slot = (x - mean) * w;
@@ -231,6 +257,31 @@ mod tests {
         let total: f64 = s.psd().iter().sum::<f64>() * s.bin_width_hz();
         let ends = 0.5 * s.bin_width_hz() * (s.psd()[0] + s.psd()[s.psd().len() - 1]);
         assert!((total - ends - s.total_mean_square()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn fast_lengths_are_even_and_5_smooth() {
+        for n in [1, 2, 3, 17, 1000, 17_197, 138_634] {
+            let m = fast_even_length(n);
+            assert!(m >= n && m % 2 == 0);
+            let mut r = m;
+            for p in [2, 3, 5] {
+                while r % p == 0 {
+                    r /= p;
+                }
+            }
+            assert_eq!(r, 1, "{m}");
+            // No smaller even 5-smooth number fits (checked by brute force).
+            assert!((n.max(2)..m).filter(|k| k % 2 == 0).all(|k| {
+                let mut r = k;
+                for p in [2, 3, 5] {
+                    while r % p == 0 {
+                        r /= p;
+                    }
+                }
+                r != 1
+            }));
+        }
     }
 
     #[test]
