@@ -261,26 +261,20 @@ mod tests {
 
     #[test]
     fn fast_lengths_are_even_and_5_smooth() {
-        for n in [1, 2, 3, 17, 1000, 17_197, 138_634] {
-            let m = fast_even_length(n);
-            assert!(m >= n && m % 2 == 0);
-            let mut r = m;
+        let smooth = |k: usize| {
+            let mut r = k;
             for p in [2, 3, 5] {
-                while r % p == 0 {
+                while r.is_multiple_of(p) {
                     r /= p;
                 }
             }
-            assert_eq!(r, 1, "{m}");
-            // No smaller even 5-smooth number fits (checked by brute force).
-            assert!((n.max(2)..m).filter(|k| k % 2 == 0).all(|k| {
-                let mut r = k;
-                for p in [2, 3, 5] {
-                    while r % p == 0 {
-                        r /= p;
-                    }
-                }
-                r != 1
-            }));
+            r == 1
+        };
+        for n in [1, 2, 3, 17, 1000, 17_197, 138_634] {
+            let m = fast_even_length(n);
+            assert!(m >= n && m.is_multiple_of(2) && smooth(m), "{m}");
+            // No smaller even 5-smooth number fits (brute force).
+            assert!((n.max(2)..m).all(|k| !(k.is_multiple_of(2) && smooth(k))));
         }
     }
 
