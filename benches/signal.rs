@@ -47,6 +47,9 @@ fn history<'a>(model: &'a str, r: &'a Run) -> ModelHistory<'a> {
 }
 
 fn bench(c: &mut Criterion) {
+    // Criterion's own report charts draw text in "sans-serif" through plotters, which has no
+    // system fonts here: register the bundled font first.
+    railimpact::output::plot::ensure_font();
     let (rh, rn) = (run(6e4), run(4e4));
     let histories = [history("hertz", &rh), history("nonhertz", &rn)];
     let window = AnalysisWindow::wheel_revolutions(0.1, 1.0, 0.46, 60.5 / 3.6).unwrap();
