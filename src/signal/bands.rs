@@ -15,8 +15,9 @@ use super::{NarrowbandSpectrum, SignalError};
 const NOMINAL_MANTISSA_PERCENT: [u32; 10] = [100, 125, 160, 200, 250, 315, 400, 500, 630, 800];
 
 /// Relative tolerance within which a frequency is taken as a band's centre: 2 % of the exact
-/// centre. Nominal centres are within 1 % of the exact ones and base-2 centres
-/// (`1000 * 2^(k/3)`) within 0.8 %, while the band edges are 12 % away.
+/// centre. Nominal centres are within 0.95 % of the exact ones; base-2 centres
+/// (`1000 * 2^(k/3)`) drift from them by 0.079 % per band away from 1 kHz (1.3 % at 25 Hz,
+/// 0.8 % at 10 kHz), so they match from 3.2 Hz to 300 kHz; the band edges are 12 % away.
 pub const CENTRE_TOLERANCE: f64 = 0.02;
 
 /// One one-third-octave band, identified by its index `m` (0 is the 1 kHz band).
