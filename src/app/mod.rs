@@ -7,4 +7,5 @@ pub mod flat_cmd;
 pub mod geometry_cmd;
 pub mod receptance_cmd;
 pub mod run_cmd;
+pub mod run_signal;
 pub mod scenario_cmd;
