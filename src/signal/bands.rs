@@ -173,13 +173,14 @@ mod tests {
                 Some(lo)
             );
         }
-        // A base-2 centre matches; a frequency half-way to the edge does not.
-        assert_eq!(
-            ThirdOctaveBand::with_centre(1000.0 * 2f64.powf(1.0 / 3.0))
-                .unwrap()
-                .index,
-            1
-        );
+        // Base-2 centres match over 25 Hz .. 5 kHz; a frequency half-way to the edge does not.
+        for k in -16..=7 {
+            let base2 = 1000.0 * 2f64.powf(k as f64 / 3.0);
+            assert_eq!(
+                ThirdOctaveBand::with_centre(base2).map(|b| b.index),
+                Some(k)
+            );
+        }
         assert_eq!(ThirdOctaveBand::with_centre(1060.0), None);
     }
 }
