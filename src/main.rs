@@ -66,6 +66,12 @@ enum Command {
         /// Contact model(s) to run.
         #[arg(long, value_enum, default_value = "both")]
         contact: railimpact::app::run_cmd::ContactChoice,
+        /// Measured rail-acceleration spectrum (CSV `band_centre_hz,level_db`) to compare with.
+        #[arg(long)]
+        measured: Option<PathBuf>,
+        /// Reference force in N for force levels (default 1 N; ISO 1683 uses 1e-6 N).
+        #[arg(long)]
+        force_ref: Option<f64>,
     },
     /// Static wheel/rail contact for a list of approaches: contact_curve.csv, pressure.csv/png.
     Contact {
@@ -186,12 +192,16 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             scenario,
             out,
             contact,
+            measured,
+            force_ref,
         } => {
             let opts = railimpact::app::run_cmd::RunOptions {
                 scenario,
                 out_dir: out,
                 contact,
                 no_cache,
+                measured,
+                force_ref_n: force_ref,
             };
             print!("{}", railimpact::app::run_cmd::run(&opts)?);
         }

@@ -1,8 +1,9 @@
 //! The run's report files from synthetic histories: spectra.csv, the plots, the summary
 //! structures and the end-of-run table.
 
+use railimpact::interaction::RunMetrics;
 use railimpact::output::report::{
-    ModelFigures, ModelSpectralSummary, RunReport, SpectralAnalysisSummary, render_run_report,
+    ModelSpectralSummary, RunReport, SpectralAnalysisSummary, render_run_report,
 };
 use railimpact::output::run_plots::{PLOT_STEMS, RunPlots, TIME_PLOT_BUCKETS, decimate_min_max};
 use railimpact::output::spectra_csv::{spectra_csv, write_spectra_csv};
@@ -227,19 +228,23 @@ fn summary_and_table() {
     assert_eq!(info["band_max_hz"], 5000.0);
 
     let figures = [
-        ModelFigures {
+        RunMetrics {
             model: "hertz".into(),
             peak_contact_force_n: 123_456.0,
             min_contact_force_n: 0.0,
             contact_loss_duration_s: 0.00123,
             peak_rail_acceleration_m_s2: 2345.6,
+            mean_force_before_impact_n: 33e3,
+            peak_force_position_m: 0.01,
         },
-        ModelFigures {
+        RunMetrics {
             model: "nonhertz".into(),
             peak_contact_force_n: 98_765.0,
             min_contact_force_n: 1_000.0,
             contact_loss_duration_s: 0.0,
             peak_rail_acceleration_m_s2: 1234.5,
+            mean_force_before_impact_n: 33e3,
+            peak_force_position_m: 0.02,
         },
     ];
     let m = measured();

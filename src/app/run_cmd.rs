@@ -1,8 +1,13 @@
 //! `railimpact run`: the paper's simulation, both contact models, with all result files.
 
 use crate::Scenario;
+use crate::app::run_signal::{analyse_and_write, load_measured, with_force_reference};
 use crate::interaction::{History, RunMetrics, Wheel, eq14_force_n};
 use crate::output::atomic::{write_atomic, write_string_atomic};
+use crate::output::report::{
+    ModelSpectralSummary, RunReport, SpectralAnalysisSummary, render_run_report,
+};
+use crate::signal::{AnalysisWindow, MeasuredComparison, ModelHistory};
 use crate::simulation::{ContactModel, Prepared, StageTimings};
 use crate::track::CacheStatus;
 use anyhow::{Context, Result};
@@ -45,6 +50,10 @@ pub struct RunOptions {
     pub contact: ContactChoice,
     /// Ignore the modal cache (compute, do not store).
     pub no_cache: bool,
+    /// Measured rail-acceleration spectrum to compare with (`--measured FILE`).
+    pub measured: Option<PathBuf>,
+    /// Force reference in N for levels (`--force-ref`), overriding `signal.force_reference_n`.
+    pub force_ref_n: Option<f64>,
 }
 
 /// One model's entry in summary.json.
@@ -52,6 +61,8 @@ pub struct RunOptions {
 struct ModelSummary {
     #[serde(flatten)]
     metrics: RunMetrics,
+    #[serde(flatten)]
+    spectra: ModelSpectralSummary,
     /// Largest |eq. 14 force - contact-law force| while in contact, N.
     eq14_max_difference_n: f64,
     /// Contact-law evaluations per time step (incl. run-in).
@@ -62,7 +73,10 @@ struct ModelSummary {
 #[derive(Debug, Serialize)]
 struct Summary {
     scenario: String,
-    models: BTreeMap<&'static str, ModelSummary>,
+    models: BTreeMap<String, ModelSummary>,
+    signal: SpectralAnalysisSummary,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    measured_comparison: Option<MeasuredComparison>,
     timing: Timing,
     run: RunInfo,
 }
@@ -140,12 +154,12 @@ pub fn run(opts: &RunOptions) -> Result<String> {
         .scenario
         .as_ref()
         .map_or("built-in default".to_string(), |p| p.display().to_string());
-    let models = opts.contact.models();
+    let models_run = opts.contact.models();
     let mut prepared = Prepared::new(scenario).context("preparing the simulation")?;
-    let (_multi, bars) = progress_bars(&models, prepared.layout.steps);
-    let histories = prepared.simulate(&models, &|model, n| {
+    let (_multi, bars) = progress_bars(&models_run, prepared.layout.steps);
+    let histories = prepared.simulate(&models_run, &|model, n| {
         if n % 256 == 0
-            && let Some(i) = models.iter().position(|m| *m == model)
+            && let Some(i) = models_run.iter().position(|m| *m == model)
         {
             bars[i].set_position(n as u64);
         }
@@ -168,29 +182,59 @@ pub fn run(opts: &RunOptions) -> Result<String> {
     write_acceleration(&dir.join("rail_acceleration.csv"), &histories)?;
     write_string_atomic(&dir.join("scenario.toml"), &s.to_toml_string())?;
 
-    let mut summaries = BTreeMap::new();
-    for (hist, e) in histories.iter().zip(&eq14) {
-        let model = if hist.model == "hertz" {
-            "hertz"
-        } else {
-            "nonhertz"
-        };
-        summaries.insert(
-            model,
+    let signal_config = with_force_reference(&s.signal, opts.force_ref_n)?;
+    let measured = opts.measured.as_deref().map(load_measured).transpose()?;
+    let layout = &prepared.layout;
+    let window = AnalysisWindow::new(
+        layout.time_s(layout.window_first_step),
+        (layout.window_end_x_m - layout.window_start_x_m) / layout.speed_m_s,
+    )?;
+    let model_histories: Vec<ModelHistory> = histories
+        .iter()
+        .map(|h| ModelHistory {
+            model: &h.model,
+            time_s: &h.time_s,
+            wheel_position_m: &h.wheel_position_m,
+            contact_force_n: &h.contact_force_n,
+            rail_acceleration_m_s2: &h.rail_acceleration_m_s2,
+        })
+        .collect();
+    let signal = analyse_and_write(
+        dir,
+        &model_histories,
+        window,
+        &signal_config,
+        measured.as_ref(),
+        s.vehicle.static_load_n,
+    )?;
+    let metrics: Vec<RunMetrics> = histories
+        .iter()
+        .map(|h| RunMetrics::new(h, layout, s.support.sleeper_spacing_m))
+        .collect();
+    let mut models = BTreeMap::new();
+    for ((hist, e), m) in histories.iter().zip(&eq14).zip(&metrics) {
+        let spectra = signal.models.get(&hist.model).cloned().ok_or_else(|| {
+            anyhow::anyhow!("no spectra were computed for the {} model", hist.model)
+        })?;
+        models.insert(
+            hist.model.clone(),
             ModelSummary {
-                metrics: RunMetrics::new(hist, &prepared.layout, s.support.sleeper_spacing_m),
+                metrics: m.clone(),
+                spectra,
                 eq14_max_difference_n: eq14_difference(e, hist),
                 law_evaluations_per_step: hist.law_evaluations as f64 / hist.steps.max(1) as f64,
             },
         );
     }
-    let layout = &prepared.layout;
+    let output_s = t_out.elapsed().as_secs_f64();
     let summary = Summary {
         scenario: origin,
-        models: summaries,
+        models,
+        signal: signal.analysis.clone(),
+        measured_comparison: signal.comparison.clone(),
         timing: Timing {
             stages: prepared.timings.clone(),
-            output_s: t_out.elapsed().as_secs_f64(),
+            output_s,
             total_s: start.elapsed().as_secs_f64(),
         },
         run: RunInfo {
@@ -210,38 +254,47 @@ pub fn run(opts: &RunOptions) -> Result<String> {
         &dir.join("summary.json"),
         &serde_json::to_string_pretty(&summary)?,
     )?;
-    Ok(report(&summary, dir))
-}
-
-fn report(summary: &Summary, dir: &Path) -> String {
-    let mut out = String::new();
-    out.push_str(&format!("railimpact run: {}\n", summary.scenario));
-    out.push_str(&format!(
-        "{:<10} {:>12} {:>12} {:>14} {:>16}\n",
-        "model", "peak F (kN)", "min F (kN)", "no contact (ms)", "peak accel (m/s2)"
-    ));
-    for (name, m) in &summary.models {
-        let m = &m.metrics;
-        out.push_str(&format!(
-            "{:<10} {:>12.1} {:>12.1} {:>14.2} {:>16.0}\n",
-            name,
-            m.peak_contact_force_n / 1e3,
-            m.min_contact_force_n / 1e3,
-            m.contact_loss_duration_s * 1e3,
-            m.peak_rail_acceleration_m_s2
-        ));
+    let t = &summary.timing.stages;
+    let mut timings = vec![
+        ("track", t.track_assembly_s),
+        ("modes", t.modal_basis_s),
+        ("geometry", t.geometry_s),
+    ];
+    for m in &models_run {
+        timings.push(match m {
+            ContactModel::Hertz => ("hertz", t.hertz_s),
+            ContactModel::NonHertz => ("nonhertz", t.nonhertz_s),
+        });
     }
-    let t = &summary.timing;
-    out.push_str(&format!(
-        "time: total {:.2} s (modes {:.2} s, {}; hertz {:.2} s, nonhertz {:.2} s)\n",
-        t.total_s,
-        t.stages.modal_basis_s,
-        summary.run.modal_cache,
-        t.stages.hertz_s,
-        t.stages.nonhertz_s
-    ));
-    out.push_str(&format!("results in {}\n", dir.display()));
-    out
+    timings.push(("output", output_s));
+    let mut files: Vec<String> = [
+        "contact_force.csv",
+        "rail_acceleration.csv",
+        "scenario.toml",
+        "summary.json",
+    ]
+    .iter()
+    .map(|f| f.to_string())
+    .collect();
+    files.extend(
+        signal
+            .files
+            .iter()
+            .filter_map(|p| p.file_name())
+            .map(|n| n.to_string_lossy().into_owned()),
+    );
+    let table = render_run_report(&RunReport {
+        figures: &metrics,
+        spectra: &signal.spectra,
+        comparison: signal.comparison.as_ref(),
+        timings_s: &timings,
+        output_dir: dir,
+        files: &files,
+    });
+    Ok(format!(
+        "railimpact run: {} ({} modes: {})\n{table}",
+        summary.scenario, summary.run.modes, summary.run.modal_cache
+    ))
 }
 
 fn write_contact_force(path: &Path, hs: &[History], eq14: &[Vec<f64>]) -> Result<()> {

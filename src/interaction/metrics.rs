@@ -7,6 +7,9 @@ use serde::Serialize;
 /// Headline numbers of one contact model's run over the output window.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RunMetrics {
+    /// Contact model name (the key of the entry in summary.json, so not repeated in it).
+    #[serde(skip)]
+    pub model: String,
     /// Largest contact force in N.
     pub peak_contact_force_n: f64,
     /// Smallest contact force in N (0 when the wheel leaves the rail).
@@ -56,6 +59,7 @@ impl RunMetrics {
             before.iter().sum::<f64>() / before.len() as f64
         };
         Self {
+            model: hist.model.clone(),
             peak_contact_force_n: peak,
             min_contact_force_n: min,
             contact_loss_duration_s: lost as f64 * layout.time_step_s,

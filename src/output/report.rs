@@ -7,6 +7,7 @@
 //! Levels without energy (negative infinity) are written as JSON `null`.
 
 use super::spectra_csv::ordered;
+use crate::interaction::RunMetrics;
 use crate::scenario::{SignalConfig, SpectralWindow};
 use crate::signal::{AnalysisWindow, MeasuredComparison, ModelSpectra, ThirdOctaveBand};
 use serde::Serialize;
@@ -107,26 +108,11 @@ impl From<&ModelSpectra> for ModelSpectralSummary {
     }
 }
 
-/// The time-domain figures of one model the run has computed (issue 5's summary fields).
-#[derive(Debug, Clone, PartialEq)]
-pub struct ModelFigures {
-    /// Model name ("hertz", "nonhertz").
-    pub model: String,
-    /// Largest contact force in N.
-    pub peak_contact_force_n: f64,
-    /// Smallest contact force in N.
-    pub min_contact_force_n: f64,
-    /// Total time without contact in s.
-    pub contact_loss_duration_s: f64,
-    /// Largest |rail acceleration| in m/s^2.
-    pub peak_rail_acceleration_m_s2: f64,
-}
-
 /// Everything the end-of-run table shows.
 #[derive(Debug, Clone, Copy)]
 pub struct RunReport<'a> {
     /// Time-domain figures per model.
-    pub figures: &'a [ModelFigures],
+    pub figures: &'a [RunMetrics],
     /// Band spectra per model (same models).
     pub spectra: &'a [ModelSpectra],
     /// Comparison with a measured spectrum, if given.
