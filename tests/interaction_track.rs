@@ -75,8 +75,8 @@ fn modal_and_newmark_agree_on_fe_track() {
     let t = Instant::now();
     let modal = modal_track(basis);
     let path = TrackPath::new(
-        &track,
-        &basis,
+        track,
+        basis,
         layout.start_x_m - 0.1,
         layout.window_end_x_m + 0.1,
     );
