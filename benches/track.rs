@@ -16,15 +16,21 @@ fn track(c: &mut Criterion) {
     c.bench_function("track/assembly", |b| {
         b.iter(|| TrackModel::from_scenario(black_box(&s)).expect("track"))
     });
-    c.bench_function("track/receptance_400_freqs_2_points", |b| {
+    let mut g = c.benchmark_group("track/receptance");
+    g.sample_size(10);
+    g.bench_function("400_freqs_2_points", |b| {
         b.iter(|| receptance_direct_multi(&model, black_box(&[0.0, 0.33]), &freqs).expect("sweep"))
     });
+    g.finish();
     let key = cache_key(&s);
     // Fill the cache once, then time loads.
     ModalBasis::load_or_compute(&model, &s.modes, &key).expect("modes");
-    c.bench_function("track/modes_from_cache", |b| {
+    let mut g = c.benchmark_group("track/modes_from_cache");
+    g.sample_size(10);
+    g.bench_function("default", |b| {
         b.iter(|| ModalBasis::load_or_compute(&model, &s.modes, black_box(&key)).expect("hit"))
     });
+    g.finish();
     let mut g = c.benchmark_group("track/modes_cold");
     g.sample_size(10);
     g.bench_function("default", |b| {
@@ -33,5 +39,10 @@ fn track(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, track);
+criterion_group! {
+    name = benches;
+    // No criterion plots: they need a system font (the crate's own plots bundle theirs).
+    config = Criterion::default().without_plots();
+    targets = track
+}
 criterion_main!(benches);

@@ -1,8 +1,8 @@
 //! Complex modes of the track (paper eqs. 1–5) by real-mode reduction.
 //!
 //! 1. Undamped modes K phi = omega^2 M phi, from the dense symmetric problem whitened by the
-//!    Cholesky factor of the diagonally scaled mass matrix (D M D = L L^T, D = diag(M)^{-1/2},
-//!    A = L^{-1} D K D L^{-T}, scaled to unit largest diagonal); residuals are checked. Modes up
+//!    banded Cholesky factor of the mass matrix (M = L L^T, A = L^{-1} K L^{-T}, scaled to unit
+//!    largest diagonal, phi = L^{-T} v); every residual is checked. Modes up
 //!    to `modes.max_frequency_hz` are kept, mass-normalised: Phi^T M Phi = I, Phi^T K Phi = Omega^2.
 //! 2. In modal coordinates u = Phi q the track is q'' + C_r q' + Omega^2 q = Phi^T f with
 //!    C_r = Phi^T C Phi (the viscous pads and ballast couple the real modes). Its state-space
