@@ -54,7 +54,11 @@ fn fresh_flat_at_rotation_phi_matches_the_chord_formula() {
                     (h - exact).abs() < 1e-11,
                     "phi={phi} x={x} y={y}: h={h} exact={exact}"
                 );
-                assert_eq!(h, g.h_m(s_c, x, y), "grid and point versions differ");
+                // Grid and point versions: the same arithmetic up to rounding.
+                assert!(
+                    (h - g.h_m(s_c, x, y)).abs() < 1e-17,
+                    "grid and point differ"
+                );
             }
         }
     }
@@ -78,4 +82,25 @@ fn symmetric_inputs_give_symmetric_h() {
     // With the wheel centre at its nominal height the flat's bottom is its depth above the
     // rail: h(0, 0) = d exactly (the radial and vertical directions coincide at x = 0).
     assert!((g.h_m(centre, 0.0, 0.0) - 0.4e-3).abs() < 1e-15);
+}
+
+#[test]
+fn grid_sampler_equals_point_version_on_the_measured_map() {
+    // The default scenario (synthetic measured map): the grid shares arc intervals across
+    // rows and reuses them for the second evaluation; it must equal the point version up to
+    // rounding and the snap to a sample within 1e-9 of a step that makes the map exact at
+    // its samples: 1e-9 x the change over one 1 mm step (< 1e-4 m) = 1e-13 m.
+    let g = ContactGeometry::from_scenario(&railimpact::Scenario::default()).unwrap();
+    let (xs, ys) = grid();
+    let mut out = vec![0.0; xs.len() * ys.len()];
+    for offset in [-0.03, -0.011, 0.0, 0.0004, 0.02, 1.0] {
+        let s_c = g.flat_centre_arc_m() + offset;
+        g.sample_grid(s_c, &xs, &ys, &mut out);
+        for (iy, &y) in ys.iter().enumerate() {
+            for (ix, &x) in xs.iter().enumerate() {
+                let d = out[iy * xs.len() + ix] - g.h_m(s_c, x, y);
+                assert!(d.abs() < 1e-13, "offset {offset}, x={x}, y={y}: {d}");
+            }
+        }
+    }
 }

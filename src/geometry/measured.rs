@@ -45,6 +45,38 @@ pub struct LineWeights {
     w: f64,
 }
 
+/// Position along the arc: `value = (1 - w) row[i0] + w row[i1]` (0 outside a short map).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ArcWeights {
+    i0: usize,
+    i1: usize,
+    w: f64,
+    /// Length in m of the interval [row i0, row i1].
+    len: f64,
+    inside: bool,
+}
+
+impl ArcWeights {
+    const OUTSIDE: Self = Self {
+        i0: 0,
+        i1: 0,
+        w: 0.0,
+        len: 0.0,
+        inside: false,
+    };
+
+    /// The weights `ds_m` further along the arc if that stays inside the same interval
+    /// (strictly between two distinct rows), else `None`.
+    #[inline]
+    pub fn shifted(self, ds_m: f64) -> Option<Self> {
+        if !self.inside || self.i0 == self.i1 {
+            return None;
+        }
+        let w = self.w + ds_m / self.len;
+        (0.0..=1.0).contains(&w).then_some(Self { w, ..self })
+    }
+}
+
 /// A structural defect: the row index (or `None` for the header) and the message.
 type Defect = (Option<usize>, usize, String);
 
@@ -373,8 +405,9 @@ impl SurfaceMap {
         (1.0 - lw.w) * self.values[i * n + lw.i0] + lw.w * self.values[i * n + lw.i1]
     }
 
-    /// r(s, y) in m with precomputed line weights (see the module documentation).
-    pub fn value_with(&self, s_m: f64, lw: LineWeights) -> f64 {
+    /// The interval of arc length `s_m` (any real, taken periodically) and the weight within
+    /// it (see the module documentation for the seam and the zero extension).
+    pub fn arc_weights(&self, s_m: f64) -> ArcWeights {
         let arcs = &self.arcs_m;
         let n = arcs.len();
         let s0 = arcs[0];
@@ -386,7 +419,7 @@ impl SurfaceMap {
         let last = arcs[n - 1];
         if s > last {
             if !self.periodic {
-                return 0.0;
+                return ArcWeights::OUTSIDE;
             }
             let gap = s0 + self.circumference_m - last;
             let w = if gap > 0.0 {
@@ -394,29 +427,70 @@ impl SurfaceMap {
             } else {
                 0.0
             };
-            return (1.0 - w) * self.at_row(n - 1, lw) + w * self.at_row(0, lw);
+            return ArcWeights {
+                i0: n - 1,
+                i1: 0,
+                w,
+                len: gap,
+                inside: true,
+            };
         }
-        let (i, w) = if self.uniform {
+        if self.uniform {
             let t = (s - s0) * self.inv_step;
             let nearest = t.round();
             if (t - nearest).abs() < 1e-9 {
                 // On a sample (to the grid's 1e-9 tolerance): its value, exactly.
-                return self.at_row((nearest as usize).min(n - 1), lw);
+                let i = (nearest as usize).min(n - 1);
+                return ArcWeights {
+                    i0: i,
+                    i1: i,
+                    w: 0.0,
+                    len: self.mean_step_m,
+                    inside: true,
+                };
             }
             let i = (t as usize).min(n - 2);
-            (i, (t - i as f64).clamp(0.0, 1.0))
-        } else {
-            // Even sampling: the index guess is within one or two of the interval.
-            let mut i = (((s - s0) * self.inv_step) as usize).min(n - 2);
-            while i > 0 && arcs[i] > s {
-                i -= 1;
-            }
-            while i + 1 < n - 1 && arcs[i + 1] <= s {
-                i += 1;
-            }
-            (i, (s - arcs[i]) / (arcs[i + 1] - arcs[i]))
-        };
-        (1.0 - w) * self.at_row(i, lw) + w * self.at_row(i + 1, lw)
+            return ArcWeights {
+                i0: i,
+                i1: i + 1,
+                w: (t - i as f64).clamp(0.0, 1.0),
+                len: self.mean_step_m,
+                inside: true,
+            };
+        }
+        // Even sampling: the index guess is within one or two of the interval.
+        let mut i = (((s - s0) * self.inv_step) as usize).min(n - 2);
+        while i > 0 && arcs[i] > s {
+            i -= 1;
+        }
+        while i + 1 < n - 1 && arcs[i + 1] <= s {
+            i += 1;
+        }
+        let len = arcs[i + 1] - arcs[i];
+        ArcWeights {
+            i0: i,
+            i1: i + 1,
+            w: (s - arcs[i]) / len,
+            len,
+            inside: true,
+        }
+    }
+
+    /// r in m from arc and line weights (bilinear).
+    #[inline]
+    pub fn value_at(&self, aw: ArcWeights, lw: LineWeights) -> f64 {
+        if !aw.inside {
+            return 0.0;
+        }
+        if aw.w == 0.0 {
+            return self.at_row(aw.i0, lw);
+        }
+        (1.0 - aw.w) * self.at_row(aw.i0, lw) + aw.w * self.at_row(aw.i1, lw)
+    }
+
+    /// r(s, y) in m with precomputed line weights (see the module documentation).
+    pub fn value_with(&self, s_m: f64, lw: LineWeights) -> f64 {
+        self.value_at(self.arc_weights(s_m), lw)
     }
 
     /// r(s, y) in m: bilinear interpolation (see the module documentation).

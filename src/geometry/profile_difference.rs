@@ -41,6 +41,30 @@ struct Abscissa {
 }
 
 impl Abscissa {
+    /// asin(x / rho) = asin(a + e) with a = x/R, e = x/rho - x/R (|e| ~ x |r| / R^2), to
+    /// second order in e (the third-order term is ~1e-15 rad).
+    #[inline]
+    fn next_angle(&self, rho: f64) -> f64 {
+        let e = self.x / rho - self.a;
+        self.theta0 + e * self.inv_cos * (1.0 + 0.5 * self.a * e * self.inv_cos * self.inv_cos)
+    }
+
+    /// Height R - sqrt(rho^2 - x^2) of the surface point, from rho0 = rho(theta0) and
+    /// rho1 = rho(theta1): a second step takes rho(theta2) on the secant through theta0 and
+    /// theta1 (exact where the surface is linear in s there, as a map is between samples).
+    #[inline]
+    fn height(&self, radius: f64, rho0: f64, theta1: f64, rho1: f64) -> f64 {
+        let theta2 = self.next_angle(rho1);
+        let rho = if theta1 != self.theta0 {
+            rho1 + (rho1 - rho0) * (theta2 - theta1) / (theta1 - self.theta0)
+        } else {
+            rho1
+        };
+        // R - sqrt(rho^2 - x^2) = (R^2 - rho^2 + x^2) / (R + sqrt(rho^2 - x^2)), no cancellation.
+        let root = (rho * rho - self.x * self.x).sqrt();
+        ((radius - rho) * (radius + rho) + self.x * self.x) / (radius + root)
+    }
+
     fn new(x: f64, radius: f64) -> Self {
         let a = x / radius;
         Self {
@@ -187,23 +211,9 @@ impl ContactGeometry {
     fn wheel_height(&self, s_c: f64, x: &Abscissa, base_radius: f64, w: &[LineWeights]) -> f64 {
         let r = self.surface.radius_m();
         let rho0 = base_radius + self.surface.deviation_with(s_c + r * x.theta0, w);
-        // asin(x / rho0) = asin(a + e) with a = x/R, e = x/rho0 - x/R (|e| ~ x r/R^2), to
-        // second order in e (the third-order term is ~1e-15 rad).
-        let e = x.x / rho0 - x.a;
-        let theta1 = x.theta0 + e * x.inv_cos * (1.0 + 0.5 * x.a * e * x.inv_cos * x.inv_cos);
+        let theta1 = x.next_angle(rho0);
         let rho1 = base_radius + self.surface.deviation_with(s_c + r * theta1, w);
-        // Second step without a further evaluation: rho between theta0 and theta1 by the
-        // secant (exact where the surface is linear in s there, as a map is between samples).
-        let e = x.x / rho1 - x.a;
-        let theta2 = x.theta0 + e * x.inv_cos * (1.0 + 0.5 * x.a * e * x.inv_cos * x.inv_cos);
-        let rho1 = if theta1 != x.theta0 {
-            rho1 + (rho1 - rho0) * (theta2 - theta1) / (theta1 - x.theta0)
-        } else {
-            rho1
-        };
-        // R - sqrt(rho^2 - x^2) = (R^2 - rho^2 + x^2) / (R + sqrt(rho^2 - x^2)), no cancellation.
-        let root = (rho1 * rho1 - x.x * x.x).sqrt();
-        ((r - rho1) * (r + rho1) + x.x * x.x) / (r + root)
+        x.height(r, rho0, theta1, rho1)
     }
 
     /// h(x, y) in m with the wheel point at arc `s_c_m` at the nominal contact point.
@@ -216,19 +226,55 @@ impl ContactGeometry {
     }
 
     /// h on the grid `xs` x `ys` (contact-plane coordinates, m) into `out`, row-major:
-    /// `out[iy * xs.len() + ix] = h(xs[ix], ys[iy])`. Panics if `out` has the wrong length.
+    /// `out[iy * xs.len() + ix] = h(xs[ix], ys[iy])`, equal to [`ContactGeometry::h_m`] to
+    /// rounding. The arc intervals of the first evaluation are shared by all rows, and the
+    /// second evaluation reuses them when it stays in the same interval. Panics if `out` has
+    /// the wrong length.
     pub fn sample_grid(&self, s_c_m: f64, xs: &[f64], ys: &[f64], out: &mut [f64]) {
         assert_eq!(out.len(), xs.len() * ys.len(), "grid output length");
         let r = self.radius_m();
+        let maps = self.surface.maps();
+        let nm = maps.len();
+        let has_flats = self.surface.has_flats();
         let abscissae: Vec<Abscissa> = xs.iter().map(|&x| Abscissa::new(x, r)).collect();
+        let mut arcs = Vec::with_capacity(xs.len() * nm);
+        let mut flats0 = Vec::with_capacity(xs.len());
+        for x in &abscissae {
+            let s0 = s_c_m + r * x.theta0;
+            arcs.extend(maps.iter().map(|m| m.arc_weights(s0)));
+            flats0.push(if has_flats {
+                self.surface.flats_deviation_m(s0)
+            } else {
+                0.0
+            });
+        }
         for (iy, &y) in ys.iter().enumerate() {
-            let y_map = self.running_line_y_m + y;
-            let w = self.surface.line_weights(y_map);
-            let base = self.radius_m() - self.wheel_profile.height_m(y);
+            let lws = self.surface.line_weights(self.running_line_y_m + y);
+            let base = r - self.wheel_profile.height_m(y);
             let rail = self.rail_profile.height_m(y);
             let row = &mut out[iy * xs.len()..(iy + 1) * xs.len()];
-            for (o, x) in row.iter_mut().zip(&abscissae) {
-                *o = self.wheel_height(s_c_m, x, base, &w) + rail;
+            for (ix, (o, x)) in row.iter_mut().zip(&abscissae).enumerate() {
+                let aw = &arcs[ix * nm..(ix + 1) * nm];
+                let mut r0 = flats0[ix];
+                for ((m, a), lw) in maps.iter().zip(aw).zip(&lws) {
+                    r0 += m.value_at(*a, *lw);
+                }
+                let rho0 = base + r0;
+                let theta1 = x.next_angle(rho0);
+                let ds = r * (theta1 - x.theta0);
+                let s1 = s_c_m + r * theta1;
+                let mut r1 = if has_flats {
+                    self.surface.flats_deviation_m(s1)
+                } else {
+                    0.0
+                };
+                for ((m, a), lw) in maps.iter().zip(aw).zip(&lws) {
+                    r1 += match a.shifted(ds) {
+                        Some(a1) => m.value_at(a1, *lw),
+                        None => m.value_with(s1, *lw),
+                    };
+                }
+                *o = x.height(r, rho0, theta1, base + r1) + rail;
             }
         }
     }

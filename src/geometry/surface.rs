@@ -68,7 +68,18 @@ impl WheelSurface {
             .zip(weights)
             .map(|(m, w)| m.value_with(s_m, *w))
             .sum();
-        maps + self.flats.iter().map(|f| f.deviation_m(s_m)).sum::<f64>()
+        maps + self.flats_deviation_m(s_m)
+    }
+
+    /// The sum of the theoretical flats' deviations at `s_m` (uniform across the width), m.
+    #[inline]
+    pub fn flats_deviation_m(&self, s_m: f64) -> f64 {
+        self.flats.iter().map(|f| f.deviation_m(s_m)).sum()
+    }
+
+    /// Whether the surface has theoretical flats.
+    pub fn has_flats(&self) -> bool {
+        !self.flats.is_empty()
     }
 
     /// r(s, y) in m at arc length `s_m` and transverse position `y_m` (map coordinates).
