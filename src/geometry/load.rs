@@ -129,3 +129,24 @@ impl ContactGeometry {
         Self::new(surface, wheel, rail, p.running_line_y_m, n)
     }
 }
+
+/// The Hertz model's equivalent roughness for a scenario ([`super::hertz_input`] with the
+/// scenario's switches, sampling and static load), the 2D mattress bed calibrated on the
+/// Hertz semi-axis `semi_axis_m` (rolling direction, at the static load) and constant
+/// `hertz_constant` (N/m^1.5) that the contact module computes.
+pub fn hertz_input_for_scenario(
+    scenario: &Scenario,
+    geometry: &ContactGeometry,
+    semi_axis_m: f64,
+    hertz_constant: f64,
+) -> Result<super::RoughnessLine, GeometryError> {
+    let bed = super::MattressBed::from_hertz(
+        semi_axis_m,
+        hertz_constant,
+        scenario.vehicle.static_load_n,
+    )?;
+    let n = scenario
+        .wheel_surface
+        .line_samples(geometry.circumference_m());
+    super::hertz_input(geometry, &bed, &scenario.contact.hertz, n)
+}

@@ -20,6 +20,7 @@ pub mod hertz_input;
 pub mod line;
 pub mod load;
 pub mod mattress;
+pub mod mattress3d;
 pub mod measured;
 pub mod profile;
 pub mod profile_difference;

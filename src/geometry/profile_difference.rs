@@ -200,6 +200,25 @@ impl ContactGeometry {
         self.flat_centre_arc_m
     }
 
+    /// The surface on each line of the measured map (the running line alone without a
+    /// multi-line map) at `n_samples` points around the circumference, with the lines'
+    /// transverse offsets from the running line in m: the input of
+    /// [`super::mattress3d::AreaMattress`].
+    pub fn measured_lines(&self, n_samples: usize) -> (Vec<f64>, Vec<RoughnessLine>) {
+        let ys: Vec<f64> = match self.surface.maps().first() {
+            Some(m) if m.ys_m().len() > 1 => m.ys_m().to_vec(),
+            _ => vec![self.running_line_y_m],
+        };
+        let lines = ys
+            .iter()
+            .map(|&y| self.surface.line(y, n_samples))
+            .collect();
+        (
+            ys.iter().map(|y| y - self.running_line_y_m).collect(),
+            lines,
+        )
+    }
+
     /// The running line r(s, running_line_y) at `n_samples` points around the circumference.
     pub fn running_line(&self, n_samples: usize) -> RoughnessLine {
         self.surface.line(self.running_line_y_m, n_samples)
