@@ -9,6 +9,13 @@
 //! u_w - u_r - r with r = -r_eq). The line is periodic over 2 pi R and sampled evenly at the
 //! scenario's `wheel_surface.line_spacing_m` (0.25 mm by default, at most 1 mm); between
 //! samples it is linear ([`RoughnessLine::value_at`]).
+//!
+//! With both switches on (the paper's chain) the mattress filters the trajectory. Over a
+//! deep flat the bed of reduced radius R' cannot follow the trajectory's V-shaped bottom
+//! (slopes +-L/2R) and lifts it by several static approaches (default map: 0.723 -> 0.507 mm;
+//! 50 mm fresh flat: 0.676 -> 0.431 mm), more than the elastic correction of a rigid-wheel
+//! trajectory should be (~delta0 = 50 um). Filtering the running line instead
+//! (`curvature_processing = false`) gives 0.716 mm and 0.669 mm.
 
 use super::GeometryError;
 use super::line::RoughnessLine;

@@ -72,7 +72,9 @@ impl MattressBed {
     }
 
     /// Force F in N and its derivative dF/d delta in N/m at approach `delta` with the wheel
-    /// centre over sample `i` of `line` (exact for the piecewise-linear line).
+    /// centre over sample `i` of `line` (exact for the piecewise-linear line). `r_max` is an
+    /// upper bound of the line's values; it bounds the springs that can be compressed,
+    /// |u| <= sqrt(2 R' (delta + r_max)).
     pub fn force_n(&self, line: &RoughnessLine, i: usize, delta: f64, r_max: f64) -> (f64, f64) {
         let ds = line.spacing_m();
         let alpha = 0.5 / self.reduced_radius_m;

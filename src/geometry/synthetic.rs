@@ -136,8 +136,8 @@ impl WornFlatSpec {
             .collect()
     }
 
-    /// The worn flat without roughness on the line at offset `v_m` from the running line,
-    /// at arc offsets `du` from the flat centre.
+    /// The worn flat without roughness for a chord of `length_m`, at arc `offsets` (m) from
+    /// the flat centre.
     fn flat_profile(&self, length_m: f64, offsets: &[f64]) -> Result<Vec<f64>, GeometryError> {
         let fresh = FreshFlat::new(length_m, self.radius_m, 0.0)?;
         if self.rounding_m == 0.0 {
