@@ -104,3 +104,23 @@ fn grid_sampler_equals_point_version_on_the_measured_map() {
         }
     }
 }
+
+#[test]
+fn flat_centre_is_the_deepest_point_of_the_running_line() {
+    // Smooth bottoms (curvature ~1/R) refined by a parabola through three samples: exact for
+    // a quadratic bottom, here to ~ds^2 r'''/r'' ~ 1e-9 m, off the 0.25 mm sampling grid.
+    for centre in [0.5, 1.23456, 2.8] {
+        let g = ContactGeometry::with_fresh_flat(R, 0.05, centre, RC).unwrap();
+        assert!(
+            (g.flat_centre_arc_m() - centre).abs() < 1e-7,
+            "{}",
+            g.flat_centre_arc_m()
+        );
+        let g = ContactGeometry::with_rounded_flat(R, 0.08, 0.3e-3, centre, RC).unwrap();
+        assert!(
+            (g.flat_centre_arc_m() - centre).abs() < 1e-7,
+            "{}",
+            g.flat_centre_arc_m()
+        );
+    }
+}

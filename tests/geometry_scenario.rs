@@ -158,14 +158,22 @@ fn geometry_command_writes_its_files() {
 #[test]
 fn bad_geometry_keys_are_refused_with_their_name() {
     for (text, key) in [
-        ("[wheel_surface]\nline_spacing_m = 0.01\n", "wheel_surface.line_spacing_m"),
+        (
+            "[wheel_surface]\nline_spacing_m = 0.01\n",
+            "wheel_surface.line_spacing_m",
+        ),
         (
             "[[wheel_surface.flats]]\nshape = \"rounded\"\nlength_m = 0.05\ndepth_m = 0.1\n",
             "wheel_surface.flats[0].depth_m",
         ),
-        ("[profiles]\nrail_crown_radius_m = 0.0\n", "profiles.rail_crown_radius_m"),
+        (
+            "[profiles]\nrail_crown_radius_m = 0.0\n",
+            "profiles.rail_crown_radius_m",
+        ),
     ] {
-        let e = Scenario::from_toml_str(text, "t.toml").unwrap_err().to_string();
+        let e = Scenario::from_toml_str(text, "t.toml")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains(key), "{key}: {e}");
     }
 }
