@@ -44,73 +44,75 @@ fn main() {
     }
     println!();
     println!(
-        "| target PCA | element mm | PCA elements | in contact | cold ms | cold it | warm ms | warm it | reference cold ms |"
+        "| tolerance | target PCA | element mm | PCA elements | in contact | cold ms | cold it | warm ms | warm it | reference cold ms |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|");
-    for (target, reference) in [
-        (300usize, "-"),
-        (1_000, "1.4"),
-        (4_000, "4.8"),
-        (15_000, "22"),
-        (60_000, "112"),
-    ] {
-        // Interpenetration box of the Hertz approach plus margins: about 13.5 mm x 10.9 mm.
-        let element = (13.5e-3 * 10.9e-3 / target as f64).sqrt();
-        let mut solver = NonHertzSolver::new(
-            element,
-            element,
-            &steel,
-            &steel,
-            NonHertzSolverKind::Cg,
-            IterativeSettings {
-                tolerance: 1e-9,
-                max_iterations: 1000,
-            },
-            SearchWindow {
-                half_length_m: 0.04,
-                half_width_m: 0.015,
-            },
-        )
-        .expect("solver");
-        let reps = (200_000 / target).clamp(3, 300);
-        // Cold: a fresh solver state (FFT plans stay cached, as in a time loop).
-        let mut cold_time = f64::INFINITY;
-        let mut cold = None;
-        for _ in 0..reps {
-            solver.reset_warm_start();
-            let t = Instant::now();
-            let s = solver
-                .solve_approach(&quadratic, delta)
-                .expect("cold solve");
-            cold_time = cold_time.min(t.elapsed().as_secs_f64());
-            cold = Some(s);
+    println!("|---|---|---|---|---|---|---|---|---|---|");
+    for tolerance in [1e-9, 1e-6] {
+        for (target, reference) in [
+            (300usize, "-"),
+            (1_000, "1.4"),
+            (4_000, "4.8"),
+            (15_000, "22"),
+            (60_000, "112"),
+        ] {
+            // Interpenetration box of the Hertz approach plus margins: about 13.5 mm x 10.9 mm.
+            let element = (13.5e-3 * 10.9e-3 / target as f64).sqrt();
+            let mut solver = NonHertzSolver::new(
+                element,
+                element,
+                &steel,
+                &steel,
+                NonHertzSolverKind::Cg,
+                IterativeSettings {
+                    tolerance,
+                    max_iterations: 1000,
+                },
+                SearchWindow {
+                    half_length_m: 0.04,
+                    half_width_m: 0.015,
+                },
+            )
+            .expect("solver");
+            let reps = (200_000 / target).clamp(3, 300);
+            // Cold: a fresh solver state (FFT plans stay cached, as in a time loop).
+            let mut cold_time = f64::INFINITY;
+            let mut cold = None;
+            for _ in 0..reps {
+                solver.reset_warm_start();
+                let t = Instant::now();
+                let s = solver
+                    .solve_approach(&quadratic, delta)
+                    .expect("cold solve");
+                cold_time = cold_time.min(t.elapsed().as_secs_f64());
+                cold = Some(s);
+            }
+            let cold = cold.expect("ran");
+            // Warm: the previous solution at an approach 0.1 % smaller.
+            let mut warm_time = f64::INFINITY;
+            let mut warm = None;
+            for _ in 0..reps {
+                solver.reset_warm_start();
+                solver
+                    .solve_approach(&quadratic, delta * 0.999)
+                    .expect("previous step");
+                let t = Instant::now();
+                let s = solver
+                    .solve_approach(&quadratic, delta)
+                    .expect("warm solve");
+                warm_time = warm_time.min(t.elapsed().as_secs_f64());
+                warm = Some(s);
+            }
+            let warm = warm.expect("ran");
+            println!(
+                "| {tolerance:e} | {target} | {:.3} | {} | {:.0} | {:.3} | {} | {:.3} | {} | {reference} |",
+                element * 1e3,
+                cold.elements,
+                cold.area_m2 / (element * element),
+                cold_time * 1e3,
+                cold.iterations,
+                warm_time * 1e3,
+                warm.iterations
+            );
         }
-        let cold = cold.expect("ran");
-        // Warm: the previous solution at an approach 0.1 % smaller.
-        let mut warm_time = f64::INFINITY;
-        let mut warm = None;
-        for _ in 0..reps {
-            solver.reset_warm_start();
-            solver
-                .solve_approach(&quadratic, delta * 0.999)
-                .expect("previous step");
-            let t = Instant::now();
-            let s = solver
-                .solve_approach(&quadratic, delta)
-                .expect("warm solve");
-            warm_time = warm_time.min(t.elapsed().as_secs_f64());
-            warm = Some(s);
-        }
-        let warm = warm.expect("ran");
-        println!(
-            "| {target} | {:.3} | {} | {:.0} | {:.3} | {} | {:.3} | {} | {reference} |",
-            element * 1e3,
-            cold.elements,
-            cold.area_m2 / (element * element),
-            cold_time * 1e3,
-            cold.iterations,
-            warm_time * 1e3,
-            warm.iterations
-        );
     }
 }

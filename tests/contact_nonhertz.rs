@@ -218,3 +218,30 @@ fn zero_force_below_touch_and_warm_equals_cold() {
         );
     }
 }
+
+/// A rotating flat as in the time loop: the patch moves along x, changes from short to long
+/// and back; warm-started solves (PCA and pressure of the previous angle) equal cold solves
+/// to 1e-8 (both converge to a 1e-10 residual).
+#[test]
+fn warm_start_follows_a_rotating_flat() {
+    let theta0 = (0.025 / R_WHEEL).asin();
+    let mut warm = solver(0.5e-3, 0.5e-3, NonHertzSolverKind::Cg);
+    let mut cold = solver(0.5e-3, 0.5e-3, NonHertzSolverKind::Cg);
+    for k in 0..=24 {
+        let phi = theta0 * (1.5 - 3.0 * k as f64 / 24.0);
+        let h = fresh_flat(phi);
+        let h_min = (0..=8000)
+            .map(|i| h(-0.04 + 1e-5 * i as f64, 0.0))
+            .fold(f64::INFINITY, f64::min);
+        let a = warm.solve_approach(&h, h_min + 40e-6).unwrap();
+        cold.reset_warm_start();
+        let b = cold.solve_approach(&h, h_min + 40e-6).unwrap();
+        assert!(
+            rel(a.force_n, b.force_n) < 1e-8,
+            "phi {phi}: {} vs {}",
+            a.force_n,
+            b.force_n
+        );
+        assert_eq!((a.x_min_m, a.x_max_m), (b.x_min_m, b.x_max_m));
+    }
+}
