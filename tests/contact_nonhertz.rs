@@ -245,3 +245,26 @@ fn warm_start_follows_a_rotating_flat() {
         assert_eq!((a.x_min_m, a.x_max_m), (b.x_min_m, b.x_max_m));
     }
 }
+
+/// The tangent stiffness of a solution equals the central difference of the force over
+/// +/- 0.01 um approach (0.1 %: the difference is O(step^2) and the active set does not
+/// change over so small a step; measured 1e-6), and is close to Hertz's 3F / (2 delta)
+/// (0.5 %, as the force itself at this grid; measured 5e-4).
+#[test]
+fn tangent_stiffness_matches_finite_difference_and_hertz() {
+    let hz = hertz();
+    let delta = hz.approach_m(33.0e3);
+    let mut s = solver(0.35e-3, 0.35e-3, NonHertzSolverKind::Cg);
+    let base = s.solve_approach(&quadratic, delta).unwrap();
+    let k = s.stiffness_n_per_m().unwrap();
+    let step = 1e-8;
+    let up = s.solve_approach(&quadratic, delta + step).unwrap().force_n;
+    let down = s.solve_approach(&quadratic, delta - step).unwrap().force_n;
+    let fd = (up - down) / (2.0 * step);
+    eprintln!(
+        "k {k:.5e}, finite difference {fd:.5e}, Hertz {:.5e}",
+        hz.stiffness_n_per_m(33.0e3)
+    );
+    assert!(rel(k, fd) < 1e-3, "{k} vs {fd}");
+    assert!(rel(k, hz.stiffness_n_per_m(base.force_n)) < 5e-3);
+}

@@ -28,7 +28,9 @@
 //! convex functions) the interpenetration region is convex and this cannot happen.
 
 use super::active_set::solve_active_set;
-use super::cg_fft::{FftInfluence, GridOutcome, IterativeSettings, smooth_size, solve_cg};
+use super::cg_fft::{
+    FftInfluence, GridOutcome, IterativeSettings, smooth_size, solve_cg, solve_masked,
+};
 use super::influence::InfluenceTable;
 use super::{
     ContactError, ContactSolution, Load, Material, PressureField, ProfileDifference,
@@ -213,6 +215,38 @@ impl NonHertzSolver {
             ));
         }
         self.solve(h, Load::Force(force_n))
+    }
+
+    /// Tangent contact stiffness dF/d delta in N/m of the last solution, with its loaded
+    /// elements held: dF/d delta = dx dy 1' A_CC^-1 1 (differentiating sum_C A p = delta - h
+    /// and F = dx dy sum p), by CG on the loaded set. This is the exact derivative of the
+    /// discrete force while no element enters or leaves contact. 0 without a previous
+    /// contact solution.
+    pub fn stiffness_n_per_m(&mut self) -> Result<f64, ContactError> {
+        let Some(w) = &self.warm else {
+            return Ok(0.0);
+        };
+        let (nx, ny) = (w.pca.nx, w.pca.ny);
+        let mask: Vec<bool> = w.pressure.iter().map(|&p| p > 0.0).collect();
+        if !mask.iter().any(|&m| m) {
+            return Ok(0.0);
+        }
+        let key = (nx, ny);
+        if !self.operators.contains_key(&key) {
+            if self.operators.len() >= OPERATOR_CACHE {
+                self.operators.clear();
+            }
+            let table = InfluenceTable::new(nx, ny, self.dx_m, self.dy_m, self.contact_modulus_pa);
+            self.operators.insert(key, FftInfluence::new(&table));
+        }
+        let op = self
+            .operators
+            .get_mut(&key)
+            .ok_or_else(|| ContactError::Numerical("FFT operator cache".to_string()))?;
+        let ones = vec![1.0; nx * ny];
+        let mut x = vec![0.0; nx * ny];
+        solve_masked(op, &mask, &ones, &mut x, self.settings)?;
+        Ok(self.dx_m * self.dy_m * x.iter().sum::<f64>())
     }
 
     fn solve(
