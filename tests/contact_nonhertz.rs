@@ -268,3 +268,30 @@ fn tangent_stiffness_matches_finite_difference_and_hertz() {
     assert!(rel(k, fd) < 1e-3, "{k} vs {fd}");
     assert!(rel(k, hz.stiffness_n_per_m(base.force_n)) < 5e-3);
 }
+
+/// A prescribed force on the horizontal flat (cold start from the minimum: the PCA must grow
+/// from one element to the 50 mm patch) gives the approach at which the approach-prescribed
+/// solve returns that force (1e-7).
+#[test]
+fn force_prescribed_on_a_long_patch() {
+    let h = fresh_flat(0.0);
+    let mut s = solver(0.5e-3, 0.5e-3, NonHertzSolverKind::Cg);
+    let t = std::time::Instant::now();
+    let by_force = s.solve_force(&h, 33.0e3).unwrap();
+    eprintln!(
+        "force solve: {:.1} ms, {} iterations, {} elements, x {:.1}..{:.1} mm",
+        t.elapsed().as_secs_f64() * 1e3,
+        by_force.iterations,
+        by_force.elements,
+        by_force.x_min_m * 1e3,
+        by_force.x_max_m * 1e3
+    );
+    assert!(by_force.x_max_m - by_force.x_min_m > 0.048);
+    s.reset_warm_start();
+    let by_approach = s.solve_approach(&h, by_force.approach_m).unwrap();
+    assert!(
+        rel(by_approach.force_n, 33.0e3) < 1e-7,
+        "{}",
+        by_approach.force_n
+    );
+}

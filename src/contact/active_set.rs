@@ -112,10 +112,5 @@ pub fn solve_active_set(
             });
         }
     }
-    Err(ContactError::NoConvergence {
-        solver: "active-set contact solver",
-        iterations: max_passes,
-        residual: f64::NAN,
-        tolerance: 0.0,
-    })
+    Err(ContactError::ActiveSetNotSettled { passes: max_passes })
 }

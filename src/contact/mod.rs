@@ -132,6 +132,12 @@ pub enum ContactError {
         /// Requested tolerance.
         tolerance: f64,
     },
+    /// The active-set iteration kept changing the set (cycling) up to its pass limit.
+    #[error("active-set contact solver: contact set still changing after {passes} passes")]
+    ActiveSetNotSettled {
+        /// Passes done.
+        passes: usize,
+    },
     /// A numerical failure (non-finite value, loss of positive definiteness, bad input data).
     #[error("contact solver numerical failure: {0}")]
     Numerical(String),
