@@ -73,8 +73,6 @@ pub struct FftInfluence {
     scratch_y: Vec<Complex<f64>>,
     /// The coefficients themselves, for sparse column updates.
     table: InfluenceTable,
-    /// Number of FFT products done so far.
-    products: usize,
 }
 
 impl FftInfluence {
@@ -114,7 +112,6 @@ impl FftInfluence {
             scratch_real,
             scratch_y,
             table: table.clone(),
-            products: 0,
         };
         // Circulant kernel: offset d stored at index d mod p (negative offsets wrap).
         let mut kernel = vec![0.0; px * py];
@@ -139,11 +136,6 @@ impl FftInfluence {
     /// Padded FFT grid size (px, py).
     pub fn padded_size(&self) -> (usize, usize) {
         (self.px, self.py)
-    }
-
-    /// Number of FFT products u = A p done with this operator (for benchmarks).
-    pub fn products(&self) -> usize {
-        self.products
     }
 
     /// u += A e_k * dp: the displacement of a pressure change dp (Pa) on element k alone.
@@ -194,7 +186,6 @@ impl FftInfluence {
     /// u = A p: the combined normal displacement in m at the element centres for element
     /// pressures p in Pa (both row-major nx × ny).
     pub fn apply(&mut self, p: &[f64], u: &mut [f64]) {
-        self.products += 1;
         let (nx, ny, py) = (self.nx, self.ny, self.py);
         self.forward(p, nx, ny);
         for (s, &k) in self.spec.iter_mut().zip(&self.kernel_hat) {
