@@ -11,9 +11,14 @@
 //! The iteration minimises the complementary energy (1/2) p'Ap - p'(delta - h) over p >= 0:
 //! conjugate directions restricted to the loaded set, negative pressures set to zero after
 //! each step, and elements with p = 0 and a negative gap re-admitted with p = -tau g (then the
-//! conjugacy is restarted). For a prescribed force the mean gap over the loaded set is
-//! removed from the gradient and from A t, and p is rescaled to the force after each step;
-//! the approach is then that mean gap.
+//! conjugacy is restarted). The directions are preconditioned with the inverse of the
+//! circulant approximation C of A (the kernel's spectrum on the padded grid, floored at 1e-3
+//! of its maximum), z = P C^-1 P g with P the restriction to the loaded set, in the spirit of
+//! Vollebregt's FFT preconditioner (2014, without his deflation): it cuts the iterations from
+//! about 83 to 18 on 65k elements at tolerance 1e-9 (see the README benchmark), at the price
+//! of a second FFT product per iteration. For a prescribed force the mean gap over the loaded
+//! set is removed from the gradient, the direction and A t, and p is rescaled to the force
+//! after each step; the approach is then that mean gap.
 //!
 //! Convergence: the RMS gap residual over the loaded elements, relative to the largest
 //! interpenetration max(delta - h), below the tolerance, and no unloaded element
@@ -66,6 +71,8 @@ pub struct FftInfluence {
     /// Spectrum of the kernel, scaled by 1/(px py), layout kx * py + ky. The circulant kernel
     /// is even in both directions, so its spectrum is real.
     kernel_hat: Vec<f64>,
+    /// Preconditioner symbol: the inverse of the kernel spectrum (floored), scaled likewise.
+    inverse_hat: Vec<f64>,
     spec: Vec<Complex<f64>>,
     row_real: Vec<f64>,
     block: Vec<Complex<f64>>,
@@ -106,6 +113,7 @@ impl FftInfluence {
             fwd,
             inv,
             kernel_hat: Vec::new(),
+            inverse_hat: Vec::new(),
             spec: vec![Complex::default(); kx_len * py],
             row_real: vec![0.0; px],
             block: vec![Complex::default(); BLOCK * kx_len],
@@ -125,6 +133,12 @@ impl FftInfluence {
         op.forward(&kernel, px, py);
         let norm = 1.0 / (px * py) as f64;
         op.kernel_hat = op.spec.iter().map(|c| c.re * norm).collect();
+        let kmax = op.spec.iter().map(|c| c.re).fold(0.0, f64::max);
+        op.inverse_hat = op
+            .spec
+            .iter()
+            .map(|c| norm / c.re.max(1e-3 * kmax))
+            .collect();
         op
     }
 
@@ -186,9 +200,24 @@ impl FftInfluence {
     /// u = A p: the combined normal displacement in m at the element centres for element
     /// pressures p in Pa (both row-major nx × ny).
     pub fn apply(&mut self, p: &[f64], u: &mut [f64]) {
+        self.convolve(p, u, false);
+    }
+
+    /// z = C^-1 g with C the circulant (padded-grid) approximation of A: the FFT
+    /// preconditioner.
+    pub fn apply_inverse(&mut self, g: &[f64], z: &mut [f64]) {
+        self.convolve(g, z, true);
+    }
+
+    fn convolve(&mut self, p: &[f64], u: &mut [f64], inverse: bool) {
         let (nx, ny, py) = (self.nx, self.ny, self.py);
         self.forward(p, nx, ny);
-        for (s, &k) in self.spec.iter_mut().zip(&self.kernel_hat) {
+        let symbol = if inverse {
+            &self.inverse_hat
+        } else {
+            &self.kernel_hat
+        };
+        for (s, &k) in self.spec.iter_mut().zip(symbol) {
             *s *= k;
         }
         self.inv
@@ -250,6 +279,7 @@ pub fn solve_cg(
 ) -> Result<GridOutcome, ContactError> {
     let n = h.len();
     let (mut u, mut g, mut t, mut r) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let (mut z, mut masked) = (vec![0.0; n], vec![0.0; n]);
     let h_min = h.iter().copied().fold(f64::INFINITY, f64::min);
     let target_sum = match load {
         Load::Force(f) => Some(f / element_area_m2),
@@ -291,11 +321,11 @@ pub fn solve_cg(
     let mut restart = true;
     let mut iterations = 0;
     // u = A p is updated incrementally (u -= tau A t, plus single columns for the elements
-    // set to zero or re-admitted) so that each iteration needs one FFT product; it is
-    // recomputed by FFT when many elements changed, every REFRESH iterations, and before
-    // convergence is accepted.
+    // set to zero or re-admitted) so that each iteration needs only the FFT products A t and
+    // C^-1 g; it is recomputed by FFT when many elements changed, every REFRESH iterations,
+    // and before convergence is accepted.
     const REFRESH: usize = 32;
-    const MAX_COLUMN_UPDATES: usize = 8;
+    const MAX_COLUMN_UPDATES: usize = 32;
     let mut since_refresh = 0;
     let mut changed: Vec<(usize, f64)> = Vec::new();
     loop {
@@ -360,15 +390,42 @@ pub fn solve_cg(
             });
         }
         iterations += 1;
-        let beta = if restart { 0.0 } else { big_g / g_old };
+        // Preconditioned direction z = P_C C^-1 P_C g (C: circulant approximation of A).
+        for i in 0..n {
+            masked[i] = if pressure[i] > 0.0 { g[i] } else { 0.0 };
+        }
+        op.apply_inverse(&masked, &mut z);
+        if target_sum.is_some() {
+            // Keep the total force: the direction sums to zero over the loaded set (as g).
+            let z_mean = (0..n)
+                .filter(|&i| pressure[i] > 0.0)
+                .map(|i| z[i])
+                .sum::<f64>()
+                / n_c as f64;
+            z.iter_mut().for_each(|zi| *zi -= z_mean);
+        }
+        let mut gz = 0.0;
+        for i in 0..n {
+            if pressure[i] > 0.0 {
+                gz += g[i] * z[i];
+            } else {
+                z[i] = 0.0;
+            }
+        }
+        if !(gz > 0.0 && gz.is_finite()) {
+            return Err(ContactError::Numerical(format!(
+                "preconditioned residual g'z = {gz:e} is not positive"
+            )));
+        }
+        let beta = if restart { 0.0 } else { gz / g_old };
         for i in 0..n {
             t[i] = if pressure[i] > 0.0 {
-                g[i] + beta * t[i]
+                z[i] + beta * t[i]
             } else {
                 0.0
             };
         }
-        g_old = big_g;
+        g_old = gz;
         op.apply(&t, &mut r);
         let r_mean = if target_sum.is_some() {
             (0..n)
