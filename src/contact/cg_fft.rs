@@ -12,8 +12,10 @@
 //! conjugate directions restricted to the loaded set, negative pressures set to zero after
 //! each step, and elements with p = 0 and a negative gap re-admitted with p = -tau g (then the
 //! conjugacy is restarted). The directions are preconditioned with the inverse of the
-//! circulant approximation C of A (the kernel's spectrum on the padded grid, floored at 1e-3
-//! of its maximum), z = P C^-1 P g with P the restriction to the loaded set, in the spirit of
+//! circulant approximation C of A (the kernel's spectrum on the padded grid; it is not
+//! positive everywhere, e.g. min/max = -0.03 on a 100 × 8 grid, so it is floored at 1e-3 of
+//! its maximum, which keeps C^-1 positive definite), z = P C^-1 P g with P the restriction to
+//! the loaded set, in the spirit of
 //! Vollebregt's FFT preconditioner (2014, without his deflation): it cuts the iterations from
 //! about 83 to 18 on 65k elements at tolerance 1e-9 (see the README benchmark), at the price
 //! of a second FFT product per iteration. For a prescribed force the mean gap over the loaded
