@@ -218,3 +218,80 @@ fn zero_force_below_touch_and_warm_equals_cold() {
         );
     }
 }
+
+/// A rotating flat as in the time loop: the patch moves along x, changes from short to long
+/// and back; warm-started solves (PCA and pressure of the previous angle) equal cold solves
+/// to 1e-8 (both converge to a 1e-10 residual).
+#[test]
+fn warm_start_follows_a_rotating_flat() {
+    let theta0 = (0.025 / R_WHEEL).asin();
+    let mut warm = solver(0.5e-3, 0.5e-3, NonHertzSolverKind::Cg);
+    let mut cold = solver(0.5e-3, 0.5e-3, NonHertzSolverKind::Cg);
+    for k in 0..=24 {
+        let phi = theta0 * (1.5 - 3.0 * k as f64 / 24.0);
+        let h = fresh_flat(phi);
+        let h_min = (0..=8000)
+            .map(|i| h(-0.04 + 1e-5 * i as f64, 0.0))
+            .fold(f64::INFINITY, f64::min);
+        let a = warm.solve_approach(&h, h_min + 40e-6).unwrap();
+        cold.reset_warm_start();
+        let b = cold.solve_approach(&h, h_min + 40e-6).unwrap();
+        assert!(
+            rel(a.force_n, b.force_n) < 1e-8,
+            "phi {phi}: {} vs {}",
+            a.force_n,
+            b.force_n
+        );
+        assert_eq!((a.x_min_m, a.x_max_m), (b.x_min_m, b.x_max_m));
+    }
+}
+
+/// The tangent stiffness of a solution equals the central difference of the force over
+/// +/- 0.01 um approach (0.1 %: the difference is O(step^2) and the active set does not
+/// change over so small a step; measured 1e-6), and is close to Hertz's 3F / (2 delta)
+/// (0.5 %, as the force itself at this grid; measured 5e-4).
+#[test]
+fn tangent_stiffness_matches_finite_difference_and_hertz() {
+    let hz = hertz();
+    let delta = hz.approach_m(33.0e3);
+    let mut s = solver(0.35e-3, 0.35e-3, NonHertzSolverKind::Cg);
+    let base = s.solve_approach(&quadratic, delta).unwrap();
+    let k = s.stiffness_n_per_m().unwrap();
+    let step = 1e-8;
+    let up = s.solve_approach(&quadratic, delta + step).unwrap().force_n;
+    let down = s.solve_approach(&quadratic, delta - step).unwrap().force_n;
+    let fd = (up - down) / (2.0 * step);
+    eprintln!(
+        "k {k:.5e}, finite difference {fd:.5e}, Hertz {:.5e}",
+        hz.stiffness_n_per_m(33.0e3)
+    );
+    assert!(rel(k, fd) < 1e-3, "{k} vs {fd}");
+    assert!(rel(k, hz.stiffness_n_per_m(base.force_n)) < 5e-3);
+}
+
+/// A prescribed force on the horizontal flat (cold start from the minimum: the PCA must grow
+/// from one element to the 50 mm patch) gives the approach at which the approach-prescribed
+/// solve returns that force (1e-7).
+#[test]
+fn force_prescribed_on_a_long_patch() {
+    let h = fresh_flat(0.0);
+    let mut s = solver(0.5e-3, 0.5e-3, NonHertzSolverKind::Cg);
+    let t = std::time::Instant::now();
+    let by_force = s.solve_force(&h, 33.0e3).unwrap();
+    eprintln!(
+        "force solve: {:.1} ms, {} iterations, {} elements, x {:.1}..{:.1} mm",
+        t.elapsed().as_secs_f64() * 1e3,
+        by_force.iterations,
+        by_force.elements,
+        by_force.x_min_m * 1e3,
+        by_force.x_max_m * 1e3
+    );
+    assert!(by_force.x_max_m - by_force.x_min_m > 0.048);
+    s.reset_warm_start();
+    let by_approach = s.solve_approach(&h, by_force.approach_m).unwrap();
+    assert!(
+        rel(by_approach.force_n, 33.0e3) < 1e-7,
+        "{}",
+        by_approach.force_n
+    );
+}
