@@ -100,8 +100,9 @@ fn default_flat_impact_converges_in_time_step() {
         let mut p = Prepared::new(s).unwrap();
         peak(&p.simulate(&[ContactModel::Hertz], &|_, _| {}).unwrap()[0].contact_force_n)
     };
-    let (default, half) = (run(1e-5), run(5e-6));
-    eprintln!("Hertz peak force: h = 10 us {default:.1} N, 5 us {half:.1} N");
+    let h = Scenario::default().simulation.time_step_s;
+    let (default, half) = (run(h), run(0.5 * h));
+    eprintln!("Hertz peak force: default h = {h} s: {default:.1} N, h/2: {half:.1} N");
     assert!(
         (default - half).abs() < 5e-3 * half,
         "{default} N vs {half} N"

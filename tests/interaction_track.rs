@@ -222,12 +222,12 @@ fn halving_the_time_step_changes_the_peak_force_little() {
             .unwrap();
         h.contact_force_n.iter().cloned().fold(0.0, f64::max)
     };
-    let (coarse, fine) = (peak(2e-5), peak(1e-5));
-    let finer = peak(5e-6);
-    eprintln!("peak force: h = 20 us {coarse} N, 10 us {fine} N, 5 us {finer} N");
-    // The default step (10 us) must be converged: halving it moves the peak by < 0.5 %.
+    let h = Scenario::default().simulation.time_step_s;
+    let (default, half) = (peak(h), peak(0.5 * h));
+    eprintln!("peak force: default h = {h} s: {default} N, h/2: {half} N");
+    // The default step must be converged: halving it moves the peak by < 0.5 %.
     assert!(
-        (fine - finer).abs() < 5e-3 * finer,
-        "10 us -> 5 us: {fine} N -> {finer} N"
+        (default - half).abs() < 5e-3 * half,
+        "h -> h/2: {default} N -> {half} N"
     );
 }

@@ -59,7 +59,7 @@ impl Default for NonHertzConfig {
             element_length_m: 0.5e-3,
             element_width_m: 0.5e-3,
             solver: NonHertzSolverKind::Cg,
-            tolerance: 1e-9,
+            tolerance: 1e-6,
             max_iterations: 1000,
             search_half_length_m: 0.04,
             search_half_width_m: 0.015,

@@ -23,7 +23,7 @@ pub struct SimulationConfig {
 impl Default for SimulationConfig {
     fn default() -> Self {
         Self {
-            time_step_s: 1.0e-5,
+            time_step_s: 2.0e-5,
             revolutions: 1.0,
             run_in_m: 0.5,
             flat_impact_position_m: 0.0,
