@@ -40,16 +40,16 @@ impl ContactModel {
 #[derive(Debug, thiserror::Error)]
 pub enum SimulationError {
     /// Track model or modal basis.
-    #[error("track: {0}")]
+    #[error(transparent)]
     Track(#[from] TrackError),
     /// Wheel/rail geometry.
-    #[error("geometry: {0}")]
+    #[error(transparent)]
     Geometry(#[from] GeometryError),
     /// Contact model set-up.
-    #[error("contact: {0}")]
+    #[error(transparent)]
     Contact(#[from] ContactError),
     /// Time stepping.
-    #[error("{model} simulation: {source}")]
+    #[error("{model} simulation failed")]
     Interaction {
         /// Which model failed.
         model: &'static str,

@@ -56,7 +56,7 @@ pub enum GeometryError {
         message: String,
     },
     /// A file named in the scenario could not be read.
-    #[error("cannot read {key} file {path}: {source}")]
+    #[error("cannot read {key} file {path}")]
     Io {
         /// Scenario key that named the file.
         key: String,
