@@ -78,7 +78,7 @@ enum Command {
         /// Scenario file; the built-in default (the paper's case) when omitted.
         scenario: Option<PathBuf>,
         /// Output directory.
-        #[arg(long, default_value = "out/contact")]
+        #[arg(long, default_value = "railimpact-out")]
         out: PathBuf,
         /// Contact model(s).
         #[arg(long, value_enum, default_value = "both")]
