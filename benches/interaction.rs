@@ -25,7 +25,10 @@ fn interaction(c: &mut Criterion) {
         b.iter(|| Prepared::new(s.clone()).expect("prepare"))
     });
     g.bench_function("hertz_one_revolution", |b| {
-        b.iter(|| full.simulate(&[ContactModel::Hertz], &|_, _| {}).expect("run"))
+        b.iter(|| {
+            full.simulate(&[ContactModel::Hertz], &|_, _| {})
+                .expect("run")
+        })
     });
     let mut short = s.clone();
     short.simulation.revolutions = 0.1 / (2.0 * std::f64::consts::PI * s.vehicle.wheel_radius_m);
@@ -33,10 +36,18 @@ fn interaction(c: &mut Criterion) {
     let mut impact = Prepared::new(short).expect("prepare");
     println!("impact stretch: {} time steps", impact.layout.steps);
     g.bench_function("nonhertz_impact_0.15m", |b| {
-        b.iter(|| impact.simulate(&[ContactModel::NonHertz], &|_, _| {}).expect("run"))
+        b.iter(|| {
+            impact
+                .simulate(&[ContactModel::NonHertz], &|_, _| {})
+                .expect("run")
+        })
     });
     g.bench_function("hertz_impact_0.15m", |b| {
-        b.iter(|| impact.simulate(&[ContactModel::Hertz], &|_, _| {}).expect("run"))
+        b.iter(|| {
+            impact
+                .simulate(&[ContactModel::Hertz], &|_, _| {})
+                .expect("run")
+        })
     });
     g.finish();
 }

@@ -2,11 +2,10 @@
 //! equations (no modes), with a Hertz spring over a rounded dip.
 
 use railimpact::Scenario;
-use railimpact::interaction::contact_law::ContactLaw;
-use railimpact::interaction::coupling::LawPoint;
-use railimpact::interaction::{
-    InteractionError, RunLayout, TrackPath, Wheel, modal_loop, modal_track, newmark,
-};
+use railimpact::contact::HertzContact;
+use railimpact::geometry::RoughnessLine;
+use railimpact::interaction::laws::HertzLaw;
+use railimpact::interaction::{RunLayout, TrackPath, Wheel, modal_loop, modal_track, newmark};
 use railimpact::track::{ModalBasis, TrackModel};
 use std::sync::OnceLock;
 use std::time::Instant;
@@ -22,41 +21,27 @@ fn default_track() -> &'static (TrackModel, ModalBasis) {
     })
 }
 
-const C_H: f64 = 9.41e10;
-
-/// Hertz spring over a rounded dip `depth_m` deep and 40 mm long at arc 1.0 m.
-struct Dip {
-    depth_m: f64,
-    gap_m: f64,
-}
-
-impl ContactLaw for Dip {
-    fn name(&self) -> &'static str {
-        "hertz"
-    }
-    fn set_wheel_arc(&mut self, s: f64) -> Result<(), InteractionError> {
-        let u = s - 1.0;
-        self.gap_m = if u.abs() < 0.02 {
-            0.5 * self.depth_m * (1.0 + (2.0 * std::f64::consts::PI * u / 0.04).cos())
-        } else {
-            0.0
-        };
-        Ok(())
-    }
-    fn evaluate(&mut self, approach_m: f64) -> Result<LawPoint, InteractionError> {
-        let d = approach_m - self.gap_m;
-        Ok(if d > 0.0 {
-            LawPoint {
-                force_n: C_H * d.powf(1.5),
-                stiffness_n_per_m: 1.5 * C_H * d.sqrt(),
-            }
-        } else {
-            LawPoint {
-                force_n: 0.0,
-                stiffness_n_per_m: 0.0,
+/// A rounded dip `depth_m` deep and 40 mm long at arc 1.0 m, as the Hertz model's
+/// equivalent-roughness line (r = -gap, sampled every 0.25 mm round the wheel).
+fn dip(s: &Scenario, depth_m: f64) -> RoughnessLine {
+    let circumference = 2.0 * std::f64::consts::PI * s.vehicle.wheel_radius_m;
+    let n = (circumference / 0.25e-3).ceil() as usize;
+    let r = (0..n)
+        .map(|i| {
+            let u = i as f64 * circumference / n as f64 - 1.0;
+            if u.abs() < 0.02 {
+                -0.5 * depth_m * (1.0 + (2.0 * std::f64::consts::PI * u / 0.04).cos())
+            } else {
+                0.0
             }
         })
-    }
+        .collect();
+    RoughnessLine::new(circumference, r)
+}
+
+/// The Hertz law of the default scenario over `line`.
+fn hertz<'a>(s: &Scenario, line: &'a RoughnessLine) -> HertzLaw<'a> {
+    HertzLaw::new(HertzContact::from_scenario(s).unwrap(), line)
 }
 
 #[test]
@@ -88,26 +73,14 @@ fn modal_and_newmark_agree_on_fe_track() {
         wheel,
         &layout,
         0.0,
-        &mut Dip {
-            depth_m: 0.3e-3,
-            gap_m: 0.0,
-        },
+        &mut hertz(&s, &dip(&s, 0.3e-3)),
         &mut |_| {},
     )
     .unwrap();
     let t_modal = t.elapsed();
     let t = Instant::now();
-    let hn = newmark::simulate(
-        track,
-        wheel,
-        &layout,
-        0.0,
-        &mut Dip {
-            depth_m: 0.3e-3,
-            gap_m: 0.0,
-        },
-    )
-    .unwrap();
+    let hn =
+        newmark::simulate(track, wheel, &layout, 0.0, &mut hertz(&s, &dip(&s, 0.3e-3))).unwrap();
     let t_newmark = t.elapsed();
     eprintln!(
         "dofs {} modes {} (stored {}), track + modes {t_modes:?}, path {t_path:?}, modal {t_modal:?} ({} steps), newmark {t_newmark:?}",
@@ -162,10 +135,8 @@ fn smooth_wheel_has_no_element_ripple() {
         layout.start_x_m - 0.1,
         layout.window_end_x_m + 0.1,
     );
-    let mut smooth = Dip {
-        depth_m: 0.0,
-        gap_m: 0.0,
-    };
+    let smooth_line = dip(&s, 0.0);
+    let mut smooth = hertz(&s, &smooth_line);
     let h =
         modal_loop::simulate(&modal, &path, wheel, &layout, 0.0, &mut smooth, &mut |_| {}).unwrap();
     let f0 = s.vehicle.static_load_n;
@@ -214,10 +185,8 @@ fn halving_the_time_step_changes_the_peak_force_little() {
             layout.start_x_m - 0.1,
             layout.window_end_x_m + 0.1,
         );
-        let mut law = Dip {
-            depth_m: 0.3e-3,
-            gap_m: 0.0,
-        };
+        let line = dip(&s, 0.3e-3);
+        let mut law = hertz(&s, &line);
         let h = modal_loop::simulate(&modal, &path, wheel, &layout, 0.0, &mut law, &mut |_| {})
             .unwrap();
         h.contact_force_n.iter().cloned().fold(0.0, f64::max)

@@ -29,24 +29,37 @@ fn gap(s: f64) -> f64 {
     }
 }
 
-struct Spring {
+/// A Hertz spring F = c_h max(0, delta - gap(s))^1.5 over a gap function of the wheel arc.
+struct GapLaw {
+    c_h: f64,
+    gap: Box<dyn Fn(f64) -> f64>,
     gap_m: f64,
 }
 
-impl ContactLaw for Spring {
+impl GapLaw {
+    fn new(c_h: f64, gap: impl Fn(f64) -> f64 + 'static) -> Self {
+        Self {
+            c_h,
+            gap: Box::new(gap),
+            gap_m: 0.0,
+        }
+    }
+}
+
+impl ContactLaw for GapLaw {
     fn name(&self) -> &'static str {
         "hertz"
     }
     fn set_wheel_arc(&mut self, s_c_m: f64) -> Result<(), InteractionError> {
-        self.gap_m = gap(s_c_m);
+        self.gap_m = (self.gap)(s_c_m);
         Ok(())
     }
     fn evaluate(&mut self, approach_m: f64) -> Result<LawPoint, InteractionError> {
         let d = approach_m - self.gap_m;
         Ok(if d > 0.0 {
             LawPoint {
-                force_n: C_H * d.powf(1.5),
-                stiffness_n_per_m: 1.5 * C_H * d.sqrt(),
+                force_n: self.c_h * d.powf(1.5),
+                stiffness_n_per_m: 1.5 * self.c_h * d.sqrt(),
             }
         } else {
             LawPoint {
@@ -130,25 +143,32 @@ fn reference(layout: &RunLayout, wheel: &Wheel) -> Vec<(f64, f64)> {
     out
 }
 
-#[test]
-fn modal_loop_matches_runge_kutta_reference() {
-    let s = scenario();
-    let layout = RunLayout::new(&s, 1.0);
-    let wheel = Wheel {
-        mass_kg: 600.0,
-        static_load_n: 33e3,
-    };
-    let mut law = Spring { gap_m: 0.0 };
+const WHEEL: Wheel = Wheel {
+    mass_kg: 600.0,
+    static_load_n: 33e3,
+};
+
+/// The coupled run on the one-degree-of-freedom track over the dip.
+fn sdof_run() -> (super::History, RunLayout) {
+    let layout = RunLayout::new(&scenario(), 1.0);
+    let mut law = GapLaw::new(C_H, gap);
     let hist = simulate(
         &sdof_modes(),
         &OnePoint,
-        wheel,
+        WHEEL,
         &layout,
         0.0,
         &mut law,
         &mut |_| {},
     )
     .unwrap();
+    (hist, layout)
+}
+
+#[test]
+fn modal_loop_matches_runge_kutta_reference() {
+    let (hist, layout) = sdof_run();
+    let wheel = WHEEL;
     let reference = reference(&layout, &wheel);
     assert_eq!(reference.len(), hist.contact_force_n.len());
     let peak = reference.iter().map(|r| r.1).fold(0.0, f64::max);
@@ -175,23 +195,8 @@ fn modal_loop_matches_runge_kutta_reference() {
 
 #[test]
 fn eq14_force_agrees_with_contact_law() {
-    let s = scenario();
-    let layout = RunLayout::new(&s, 1.0);
-    let wheel = Wheel {
-        mass_kg: 600.0,
-        static_load_n: 33e3,
-    };
-    let mut law = Spring { gap_m: 0.0 };
-    let hist = simulate(
-        &sdof_modes(),
-        &OnePoint,
-        wheel,
-        &layout,
-        0.0,
-        &mut law,
-        &mut |_| {},
-    )
-    .unwrap();
+    let (hist, layout) = sdof_run();
+    let wheel = WHEEL;
     let eq14 = eq14_force_n(&wheel, &hist, layout.time_step_s);
     let peak = hist.contact_force_n.iter().cloned().fold(0.0, f64::max);
     for (n, f) in hist
@@ -213,47 +218,6 @@ fn eq14_force_agrees_with_contact_law() {
     }
 }
 
-/// A law on a sampled gap line (linear between samples), with a scaled Hertz constant.
-struct LineLaw {
-    c_h: f64,
-    spacing_m: f64,
-    gap: Vec<f64>,
-    gap_m: f64,
-}
-
-impl LineLaw {
-    fn gap_at(&self, s: f64) -> f64 {
-        let u = s / self.spacing_m;
-        let i = (u.floor() as usize).min(self.gap.len() - 2);
-        let t = u - i as f64;
-        self.gap[i] * (1.0 - t) + self.gap[i + 1] * t
-    }
-}
-
-impl ContactLaw for LineLaw {
-    fn name(&self) -> &'static str {
-        "hertz"
-    }
-    fn set_wheel_arc(&mut self, s_c_m: f64) -> Result<(), InteractionError> {
-        self.gap_m = self.gap_at(s_c_m);
-        Ok(())
-    }
-    fn evaluate(&mut self, approach_m: f64) -> Result<LawPoint, InteractionError> {
-        let d = approach_m - self.gap_m;
-        Ok(if d > 0.0 {
-            LawPoint {
-                force_n: self.c_h * d.powf(1.5),
-                stiffness_n_per_m: 1.5 * self.c_h * d.sqrt(),
-            }
-        } else {
-            LawPoint {
-                force_n: 0.0,
-                stiffness_n_per_m: 0.0,
-            }
-        })
-    }
-}
-
 const RADIUS: f64 = 0.46;
 const FLAT: f64 = 0.05;
 const SMOOTHING: f64 = 0.004;
@@ -262,7 +226,7 @@ const SMOOTHING: f64 = 0.004;
 /// (-(L/2 - |x|)^2 / 2R over the flat), as a gap (positive = wheel lower), smoothed by a
 /// running mean over SMOOTHING (a contact filter's effect: a finite contact patch makes the
 /// entry into the flat gradual).
-fn fresh_flat_law(c_h: f64) -> LineLaw {
+fn fresh_flat_gap() -> impl Fn(f64) -> f64 + 'static {
     let ds = 1e-4;
     let n = (2.0 / ds) as usize;
     let raw: Vec<f64> = (0..n)
@@ -276,46 +240,43 @@ fn fresh_flat_law(c_h: f64) -> LineLaw {
         })
         .collect();
     let half = (0.5 * SMOOTHING / ds) as usize;
-    let gap = (0..n)
+    let gap: Vec<f64> = (0..n)
         .map(|i| {
             let (a, b) = (i.saturating_sub(half), (i + half).min(n - 1));
             raw[a..=b].iter().sum::<f64>() / (b - a + 1) as f64
         })
         .collect();
-    LineLaw {
-        c_h,
-        spacing_m: ds,
-        gap,
-        gap_m: 0.0,
+    let gap = std::rc::Rc::new(gap);
+    move |s: f64| {
+        let u = s / ds;
+        let i = (u.floor() as usize).min(gap.len() - 2);
+        let t = u - i as f64;
+        gap[i] * (1.0 - t) + gap[i + 1] * t
     }
 }
 
-fn rigid_track_run(speed_m_s: f64) -> (super::History, LineLaw, RunLayout) {
+fn rigid_track_run(speed_m_s: f64) -> (super::History, RunLayout) {
     let mut s = Scenario::default();
     s.vehicle.speed_m_s = speed_m_s;
     s.simulation.time_step_s = 5e-6;
     s.simulation.run_in_m = 0.05;
     s.simulation.revolutions = 0.1 / (2.0 * std::f64::consts::PI * RADIUS);
     let layout = RunLayout::new(&s, 1.0);
-    let wheel = Wheel {
-        mass_kg: 600.0,
-        static_load_n: 33e3,
-    };
     let rigid = ModalTrack::new(vec![], vec![], vec![]);
     // 1e4 times the Hertz constant: the contact resonance (~4 kHz) is then fast compared with
     // the flat's entry, so the wheel follows the trajectory quasi-statically while in contact.
-    let mut law = fresh_flat_law(1e4 * C_H);
+    let mut law = GapLaw::new(1e4 * C_H, fresh_flat_gap());
     let hist = simulate(
         &rigid,
         &OnePoint,
-        wheel,
+        WHEEL,
         &layout,
         0.0,
         &mut law,
         &mut |_| {},
     )
     .unwrap();
-    (hist, law, layout)
+    (hist, layout)
 }
 
 #[test]
@@ -327,7 +288,7 @@ fn rigid_track_loss_of_contact_speed() {
     // Only the entry half of the flat is judged: past the centre the trajectory's kink is an
     // impact, after which a stiff contact may rebound at any speed. Returns (min, mean).
     let entry = |speed: f64| {
-        let (hist, _, layout) = rigid_track_run(speed);
+        let (hist, layout) = rigid_track_run(speed);
         let lo = layout.impact_x_m - 0.5 * FLAT + SMOOTHING;
         let hi = layout.impact_x_m - SMOOTHING;
         let f: Vec<f64> = hist
@@ -360,7 +321,8 @@ fn rigid_track_landing_velocity() {
     // L sqrt(F0 / (M R)) whatever the speed (rigid-wheel kinematics). At 3 V_c the landing is a
     // quarter of the flat length past its centre, clear of the smoothed kink.
     let v_c = (RADIUS * 33e3 / 600.0_f64).sqrt();
-    let (hist, law, layout) = rigid_track_run(3.0 * v_c);
+    let (hist, layout) = rigid_track_run(3.0 * v_c);
+    let flat = fresh_flat_gap();
     let f = &hist.contact_force_n;
     let first_loss = f.iter().position(|v| *v == 0.0).expect("contact is lost");
     let landing = first_loss
@@ -368,7 +330,7 @@ fn rigid_track_landing_velocity() {
             .iter()
             .position(|v| *v > 0.0)
             .expect("lands");
-    let gap = |n: usize| law.gap_at(layout.contact_arc_m(hist.wheel_position_m[n]));
+    let gap = |n: usize| flat(layout.contact_arc_m(hist.wheel_position_m[n]));
     // delta_eff = u_w - u_r - gap, u_r = 0 on the rigid track; its rate just before landing.
     let d = |n: usize| hist.wheel_displacement_m[n] - gap(n);
     let h = layout.time_step_s;
