@@ -183,10 +183,11 @@ fn modal_loop_matches_runge_kutta_reference() {
         .zip(&hist.contact_force_n)
         .map(|(r, f)| (r.1 - f).abs())
         .fold(0.0, f64::max);
-    // Force linear over a 10 us step: the error is O(h^2 F''), about 1e-3 of the peak here;
-    // 0.5 % of the peak is a safe bound that a wrong coefficient would exceed many times.
+    eprintln!("modal loop vs RK4: worst {worst:.1} N of peak {peak:.0} N");
+    // Force linear over a 10 us step: the error is O(h^2 F''), measured 2e-4 of the peak;
+    // 1e-3 of the peak is a safe bound that a wrong coefficient would exceed many times.
     assert!(
-        worst < 5e-3 * peak,
+        worst < 1e-3 * peak,
         "worst difference {worst} N of peak {peak} N"
     );
     // Away from the dip the force is the static load (static equilibrium start, no transient).
