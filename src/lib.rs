@@ -11,8 +11,10 @@
 //! ```
 //!
 //! [`scenario`] holds the configuration; the physics modules take plain values and know
-//! nothing about files or the command line; [`app`] runs the commands and [`output`] writes
-//! their results atomically.
+//! nothing about files or the command line. [`simulation::Prepared`] is the main entry of the
+//! library: it builds the track, its modes (cached on disk), the geometry and the Hertz input
+//! from a [`Scenario`], and [`simulation::Prepared::simulate`] runs the contact models.
+//! [`app`] runs the commands of the binary and [`output`] writes their results atomically.
 
 pub mod app;
 pub mod contact;
