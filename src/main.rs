@@ -86,7 +86,7 @@ enum Command {
         /// Approaches from first touch in um: comma-separated, or start:stop:step.
         #[arg(long, default_value = railimpact::app::contact_cmd::DEFAULT_APPROACH_UM)]
         approach_um: String,
-        /// Wheel rotation in rad from "flat centre at the bottom".
+        /// Wheel rotation in rad from "flat centre at the bottom", rolling sense (> 0: flat towards -x).
         #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
         wheel_angle_rad: f64,
         /// Element size (length and width) in mm, overriding [contact.nonhertz].

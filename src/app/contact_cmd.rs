@@ -2,16 +2,16 @@
 //! list of approaches, Hertz and/or non-Hertz; writes `contact_curve.csv` and, for the largest
 //! approach, `pressure.csv` and `pressure.png`.
 //!
-//! Geometry: until the geometry module provides the measured surface, the profile difference
-//! is analytic ([`AnalyticProfile`]): cylindrical wheel on the crowned rail, with the first of
-//! the scenario's `wheel_surface.flats` (if any), rotated by the wheel angle. A measured map
-//! or profile files in the scenario are reported as not used.
+//! Geometry: the scenario's [`ContactGeometry`] (measured map, theoretical flats, roughness,
+//! transverse profiles) at the rotation [`RotatedWheel::from_flat_angle`] of the wheel angle
+//! from "flat centre at the bottom"; approaches are measured from [`first_touch`] over the
+//! solver's search window.
 
 use crate::Scenario;
-use crate::contact::analytic_profile::{AnalyticFlat, AnalyticProfile};
 use crate::contact::{
-    ContactSolution, HertzContact, NonHertzSolver, PressureField, ProfileDifference,
+    ContactSolution, HertzContact, NonHertzSolver, PressureField, SearchWindow, first_touch,
 };
+use crate::geometry::{ContactGeometry, RotatedWheel};
 use crate::output::atomic::{produce_atomic, write_atomic};
 use crate::output::plot::{FONT, ensure_font};
 use anyhow::{Context, Result, anyhow, bail};
@@ -41,7 +41,8 @@ pub struct ContactOptions {
     pub model: ContactModel,
     /// Approaches from first touch in um: comma-separated, or `start:stop:step`.
     pub approach_um: String,
-    /// Wheel rotation from "flat centre at the bottom" in rad.
+    /// Wheel rotation in rad from "flat centre at the bottom", in the rolling sense (> 0
+    /// carries the flat towards -x).
     pub wheel_angle_rad: f64,
     /// Element size (length and width) in mm, overriding `[contact.nonhertz]`.
     pub element_mm: Option<f64>,
@@ -119,32 +120,22 @@ pub fn run(o: &ContactOptions) -> Result<Vec<PathBuf>> {
             .with_context(|| format!("--element-mm {mm}"))?;
     }
     let approaches_um = parse_approach_list(&o.approach_um)?;
-    let r = scenario.vehicle.wheel_radius_m;
-    if !scenario.wheel_surface.measured_map.is_empty() {
-        eprintln!(
-            "note: measured map `{}` not used: the contact command uses the analytic wheel \
-             (smooth, or the first theoretical flat) until the geometry module is merged",
-            scenario.wheel_surface.measured_map
+    if !o.wheel_angle_rad.is_finite() {
+        bail!(
+            "--wheel-angle-rad {}: expected a finite angle",
+            o.wheel_angle_rad
         );
     }
-    if scenario.profiles.wheel_profile != "cylindrical" || scenario.profiles.rail_profile != "crown"
-    {
-        eprintln!(
-            "note: profile files not used: cylindrical wheel on a crown of rail_crown_radius_m"
-        );
-    }
-    let flat = scenario
-        .wheel_surface
-        .flats
-        .first()
-        .map(|f| AnalyticFlat::from_config(f, r));
-    let profile = AnalyticProfile::new(
-        r,
-        scenario.profiles.rail_crown_radius_m,
-        flat,
-        o.wheel_angle_rad,
-    )?;
-    let h_min = first_touch_m(&profile, scenario.contact.nonhertz.search_half_length_m);
+    let geometry =
+        ContactGeometry::from_scenario(&scenario).context("wheel and rail geometry")?;
+    let profile = RotatedWheel::from_flat_angle(&geometry, o.wheel_angle_rad);
+    let window = SearchWindow {
+        half_length_m: scenario.contact.nonhertz.search_half_length_m,
+        half_width_m: scenario.contact.nonhertz.search_half_width_m,
+    };
+    let h_min = first_touch(&profile, &window)
+        .context("first touch (min h over the search window)")?
+        .h_m;
     let hertz = HertzContact::from_scenario(&scenario)?;
     let mut rows = Vec::new();
     let largest = approaches_um.iter().copied().fold(0.0, f64::max) * 1e-6;
@@ -234,15 +225,6 @@ pub fn run(o: &ContactOptions) -> Result<Vec<PathBuf>> {
         written.push(png);
     }
     Ok(written)
-}
-
-/// min h over the search window along y = 0 (the crown's lowest line) by a 1 um scan; the
-/// error of the sampled minimum is below curvature * (0.5 um)^2 / 2, about 1e-13 m.
-fn first_touch_m(profile: &AnalyticProfile, half_length_m: f64) -> f64 {
-    let n = (2.0 * half_length_m / 1e-6).ceil() as usize;
-    (0..=n)
-        .map(|k| profile.h_m(-half_length_m + k as f64 * 1e-6, 0.0))
-        .fold(f64::INFINITY, f64::min)
 }
 
 /// The Hertz pressure p0 sqrt(1 - x^2/a^2 - y^2/b^2) at the element centres of a grid

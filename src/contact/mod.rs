@@ -13,15 +13,16 @@
 //! with Love's coefficients A_ij ([`influence`]), by one of two solvers for the same problem:
 //! the paper's active-set matrix inversion ([`active_set`]) or constrained conjugate
 //! gradients with FFT products ([`cg_fft`]), on a potential contact area found and grown by
-//! [`pca`].
+//! [`pca`]. Approaches are measured from [`first_touch()`], the minimum of h.
 
 pub mod active_set;
-pub mod analytic_profile;
 pub mod cg_fft;
+pub mod first_touch;
 pub mod hertz;
 pub mod influence;
 pub mod pca;
 
+pub use first_touch::{FirstTouch, first_touch};
 pub use hertz::{HertzContact, PrincipalRadii};
 pub use pca::{NonHertzSolver, SearchWindow};
 

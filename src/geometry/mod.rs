@@ -35,7 +35,7 @@ pub use line::RoughnessLine;
 pub use mattress::MattressBed;
 pub use measured::SurfaceMap;
 pub use profile::TransverseProfile;
-pub use profile_difference::ContactGeometry;
+pub use profile_difference::{ContactGeometry, RotatedWheel};
 pub use surface::WheelSurface;
 
 use std::path::PathBuf;

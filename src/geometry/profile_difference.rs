@@ -21,6 +21,8 @@
 //! height above the rail top is R - sqrt(rho^2 - x^2). This keeps the exact circle R - sqrt(R^2 - x^2) and measures r radially, as a map is measured;
 //! it differs from the simpler s = s_c + x, r taken vertically, by O(x^3/R^2) in s and
 //! O(x r'/R) in height. The rail: h gains p_rail(y) (the crown circle, exact).
+//!
+//! [`RotatedWheel`] presents the wheel at one rotation to the contact solver.
 
 use super::GeometryError;
 use super::flat::{Flat, FreshFlat, RoundedFlat};
@@ -28,6 +30,7 @@ use super::line::RoughnessLine;
 use super::measured::LineWeights;
 use super::profile::TransverseProfile;
 use super::surface::WheelSurface;
+use crate::contact::ProfileDifference;
 
 /// A contact-plane abscissa x with the y-independent parts of the polar-angle solution.
 struct Abscissa {
@@ -296,5 +299,40 @@ impl ContactGeometry {
                 *o = x.height(r, rho0, theta1, base + r1) + rail;
             }
         }
+    }
+}
+
+/// The wheel of a [`ContactGeometry`] at one rotation, as the contact solver's input
+/// ([`ProfileDifference`]): h(x, y) = `geometry.h_m(s_c_m, x, y)`, s_c_m the arc of the wheel
+/// point at the nominal contact point.
+#[derive(Debug, Clone, Copy)]
+pub struct RotatedWheel<'a> {
+    /// The wheel and rail geometry.
+    pub geometry: &'a ContactGeometry,
+    /// Arc length s_c in m of the wheel point at the nominal contact point.
+    pub s_c_m: f64,
+}
+
+impl<'a> RotatedWheel<'a> {
+    /// The wheel rotated by `angle_rad` from "flat centre at the bottom", in its rolling
+    /// sense: s_c = `flat_centre_arc_m` + R phi, so phi > 0 carries the flat towards -x
+    /// (behind the contact point of a wheel travelling towards +x) and the flat centre lies
+    /// at polar angle -phi. For a fresh flat this is issue 3's chord formula with its angle
+    /// = -phi; phi = asin(L / 2R) puts the flat's leading edge at x = 0.
+    pub fn from_flat_angle(geometry: &'a ContactGeometry, angle_rad: f64) -> Self {
+        Self {
+            geometry,
+            s_c_m: geometry.flat_centre_arc_m() + geometry.radius_m() * angle_rad,
+        }
+    }
+}
+
+impl ProfileDifference for RotatedWheel<'_> {
+    fn h_m(&self, x_m: f64, y_m: f64) -> f64 {
+        self.geometry.h_m(self.s_c_m, x_m, y_m)
+    }
+
+    fn sample_grid(&self, xs: &[f64], ys: &[f64], out: &mut [f64]) {
+        self.geometry.sample_grid(self.s_c_m, xs, ys, out);
     }
 }

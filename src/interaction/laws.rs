@@ -10,7 +10,7 @@ use super::InteractionError;
 use super::contact_law::{ContactLaw, PatchSize};
 use super::coupling::LawPoint;
 use crate::contact::{ContactError, HertzContact, NonHertzSolver, ProfileDifference};
-use crate::geometry::{ContactGeometry, RoughnessLine};
+use crate::geometry::{ContactGeometry, RotatedWheel, RoughnessLine};
 use std::cell::RefCell;
 
 /// Hertzian spring over an equivalent-roughness line.
@@ -51,12 +51,12 @@ impl ContactLaw for HertzLaw<'_> {
     }
 }
 
-/// The wheel's profile difference at one rotation, with the grids sampled during one time
-/// step remembered: the coupling evaluates the law two or three times per step on the same
-/// rotation, and the solver asks for the same potential contact area each time.
+/// The wheel's profile difference at one rotation ([`RotatedWheel`]), with the grids sampled
+/// during one time step remembered: the coupling evaluates the law two or three times per
+/// step on the same rotation, and the solver asks for the same potential contact area each
+/// time.
 struct Rotated<'a> {
-    geometry: &'a ContactGeometry,
-    s_c_m: f64,
+    wheel: RotatedWheel<'a>,
     memo: RefCell<Vec<(GridKey, Vec<f64>)>>,
 }
 
@@ -84,7 +84,7 @@ fn grid_key(xs: &[f64], ys: &[f64]) -> GridKey {
 
 impl ProfileDifference for Rotated<'_> {
     fn h_m(&self, x_m: f64, y_m: f64) -> f64 {
-        self.geometry.h_m(self.s_c_m, x_m, y_m)
+        self.wheel.h_m(x_m, y_m)
     }
 
     fn sample_grid(&self, xs: &[f64], ys: &[f64], out: &mut [f64]) {
@@ -94,7 +94,7 @@ impl ProfileDifference for Rotated<'_> {
             out.copy_from_slice(h);
             return;
         }
-        self.geometry.sample_grid(self.s_c_m, xs, ys, out);
+        self.wheel.sample_grid(xs, ys, out);
         memo.push((key, out.to_vec()));
     }
 }
@@ -115,8 +115,10 @@ impl<'a> NonHertzLaw<'a> {
         Self {
             solver,
             rotated: Rotated {
-                geometry,
-                s_c_m: 0.0,
+                wheel: RotatedWheel {
+                    geometry,
+                    s_c_m: 0.0,
+                },
                 memo: RefCell::new(Vec::new()),
             },
             hertz,
@@ -126,7 +128,7 @@ impl<'a> NonHertzLaw<'a> {
 
     fn error(&self, e: ContactError) -> InteractionError {
         InteractionError::Contact {
-            arc_m: self.rotated.s_c_m,
+            arc_m: self.rotated.wheel.s_c_m,
             message: e.to_string(),
         }
     }
@@ -138,7 +140,7 @@ impl ContactLaw for NonHertzLaw<'_> {
     }
 
     fn set_wheel_arc(&mut self, s_c_m: f64) -> Result<(), InteractionError> {
-        self.rotated.s_c_m = s_c_m;
+        self.rotated.wheel.s_c_m = s_c_m;
         self.rotated.memo.borrow_mut().clear();
         Ok(())
     }
