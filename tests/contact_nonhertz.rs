@@ -3,7 +3,10 @@
 //! patch.
 
 use railimpact::contact::cg_fft::IterativeSettings;
-use railimpact::contact::{HertzContact, Material, NonHertzSolver, PrincipalRadii, SearchWindow};
+use railimpact::contact::{
+    HertzContact, Material, NonHertzSolver, PrincipalRadii, SearchWindow, first_touch,
+};
+use railimpact::geometry::{ContactGeometry, RotatedWheel};
 use railimpact::scenario::NonHertzSolverKind;
 
 const R_WHEEL: f64 = 0.46;
@@ -48,13 +51,14 @@ fn quadratic(x: f64, y: f64) -> f64 {
 }
 
 /// Fresh flat of chord 50 mm rotated by phi from "flat centre at the bottom" (issue 3's
-/// analytic formula), on the crowned rail.
+/// analytic formula: phi > 0 puts the flat centre at polar angle phi towards +x), on the
+/// crowned rail (exact circle, as the geometry module).
 fn fresh_flat(phi: f64) -> impl Fn(f64, f64) -> f64 {
     let theta0 = (0.025 / R_WHEEL).asin();
     move |x: f64, y: f64| {
         let circle = R_WHEEL - (R_WHEEL * R_WHEEL - x * x).sqrt();
         let chord = R_WHEEL - R_WHEEL * theta0.cos() / phi.cos() + x * phi.tan();
-        circle.max(chord) + y * y / (2.0 * R_CROWN)
+        circle.max(chord) + R_CROWN - (R_CROWN * R_CROWN - y * y).sqrt()
     }
 }
 
@@ -294,4 +298,57 @@ fn force_prescribed_on_a_long_patch() {
         "{}",
         by_approach.force_n
     );
+}
+
+/// The solver on the geometry module's wheel (`RotatedWheel` over
+/// `ContactGeometry::with_fresh_flat`, the path of the `contact` command and the time loop)
+/// gives the forces of issue 3's analytic fresh flat at the same rotation, over rotations
+/// from the flat horizontal to past its edge, either sign. The wheel angle phi of
+/// `RotatedWheel::from_flat_angle` is in the rolling sense, so the analytic formula's angle
+/// is -phi. Tolerances: h agrees to < 1e-11 m (tests/geometry_profile.rs), so the first touch
+/// agrees with the analytic R (1 - cos(theta0 - |phi|)) to the scan's 1e-10 m, and the force
+/// (relative change ~ 1.5 dh / penetration = 1e-6 at 12 um) to 1e-5.
+#[test]
+fn rotated_wheel_adapter_gives_the_analytic_flat_forces() {
+    let theta0 = (0.025 / R_WHEEL).asin();
+    let geometry = ContactGeometry::with_fresh_flat(R_WHEEL, 0.05, 1.0, R_CROWN).unwrap();
+    let window = SearchWindow {
+        half_length_m: 0.04,
+        half_width_m: 0.015,
+    };
+    for (phi, pen) in [
+        (0.0, 12e-6),
+        (0.5 * theta0, 30e-6),
+        (-0.5 * theta0, 30e-6),
+        (theta0, 30e-6),
+        (-1.5 * theta0, 40e-6),
+    ] {
+        let wheel = RotatedWheel::from_flat_angle(&geometry, phi);
+        let analytic = fresh_flat(-phi);
+        let touch = R_WHEEL * (1.0 - (theta0 - phi.abs()).max(0.0).cos());
+        let found = first_touch(&wheel, &window).unwrap();
+        assert!(
+            (found.h_m - touch).abs() < 1e-10,
+            "phi {phi}: first touch {} vs {touch}",
+            found.h_m
+        );
+        let mut s_geo = solver(0.5e-3, 0.5e-3, NonHertzSolverKind::Cg);
+        let mut s_ana = solver(0.5e-3, 0.5e-3, NonHertzSolverKind::Cg);
+        let a = s_geo.solve_approach(&wheel, touch + pen).unwrap();
+        let b = s_ana.solve_approach(&analytic, touch + pen).unwrap();
+        eprintln!(
+            "phi {phi:.4}: adapter {:.6} N, analytic {:.6} N, x {:.2}..{:.2} mm",
+            a.force_n,
+            b.force_n,
+            a.x_min_m * 1e3,
+            a.x_max_m * 1e3
+        );
+        assert!(b.force_n > 0.0);
+        assert!(
+            rel(a.force_n, b.force_n) < 1e-5,
+            "phi {phi}: {} vs {}",
+            a.force_n,
+            b.force_n
+        );
+    }
 }

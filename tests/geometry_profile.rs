@@ -2,7 +2,8 @@
 //! several rotation angles, the smooth bodies' exact circles, symmetry, and the grid sampler
 //! against the point version.
 
-use railimpact::geometry::ContactGeometry;
+use railimpact::contact::ProfileDifference;
+use railimpact::geometry::{ContactGeometry, RotatedWheel};
 
 const R: f64 = 0.46;
 const RC: f64 = 0.30;
@@ -123,4 +124,43 @@ fn flat_centre_is_the_deepest_point_of_the_running_line() {
             g.flat_centre_arc_m()
         );
     }
+}
+
+#[test]
+fn rotated_wheel_turns_in_the_rolling_sense() {
+    // `RotatedWheel::from_flat_angle(phi)`: s_c = flat centre + R phi, the flat carried
+    // towards -x. Its h is issue 3's chord formula with the formula's angle = -phi (1e-11 m,
+    // as above; the located flat centre is within 6e-12 m of the true one), and the adapter's
+    // grid equals the geometry's own sampler.
+    let l = 0.05;
+    let g = ContactGeometry::with_fresh_flat(R, l, 1.0, RC).unwrap();
+    let theta0 = (l / (2.0 * R)).asin();
+    let (xs, ys) = grid();
+    let mut out = vec![0.0; xs.len() * ys.len()];
+    let mut direct = vec![0.0; xs.len() * ys.len()];
+    for phi in [0.0, 0.02, -0.03, theta0, -theta0, 0.07] {
+        let wheel = RotatedWheel::from_flat_angle(&g, phi);
+        assert!((wheel.s_c_m - (1.0 + R * phi)).abs() < 1e-11);
+        wheel.sample_grid(&xs, &ys, &mut out);
+        g.sample_grid(wheel.s_c_m, &xs, &ys, &mut direct);
+        assert_eq!(out, direct);
+        for (iy, &y) in ys.iter().enumerate() {
+            for (ix, &x) in xs.iter().enumerate() {
+                let circle = R - (R * R - x * x).sqrt();
+                let chord = R - R * theta0.cos() / phi.cos() - x * phi.tan();
+                let exact = circle.max(chord) + RC - (RC * RC - y * y).sqrt();
+                let h = out[iy * xs.len() + ix];
+                assert!((h - exact).abs() < 1e-11, "phi={phi} x={x} y={y}");
+                assert!((h - wheel.h_m(x, y)).abs() < 1e-17, "grid and point differ");
+            }
+        }
+    }
+    // At phi = theta0 the flat spans x in [-L cos(theta0), 0]: it has left the circle behind
+    // the contact point (h above the circle at x = -L/2) and not ahead (the circle at +L/2),
+    // and its leading edge touches at x = 0.
+    let wheel = RotatedWheel::from_flat_angle(&g, theta0);
+    let circle = |x: f64| R - (R * R - x * x).sqrt();
+    assert!(wheel.h_m(-0.5 * l, 0.0) - circle(0.5 * l) > 0.3e-3);
+    assert!((wheel.h_m(0.5 * l, 0.0) - circle(0.5 * l)).abs() < 1e-11);
+    assert!(wheel.h_m(0.0, 0.0).abs() < 1e-11);
 }

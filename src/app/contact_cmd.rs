@@ -126,8 +126,7 @@ pub fn run(o: &ContactOptions) -> Result<Vec<PathBuf>> {
             o.wheel_angle_rad
         );
     }
-    let geometry =
-        ContactGeometry::from_scenario(&scenario).context("wheel and rail geometry")?;
+    let geometry = ContactGeometry::from_scenario(&scenario).context("wheel and rail geometry")?;
     let profile = RotatedWheel::from_flat_angle(&geometry, o.wheel_angle_rad);
     let window = SearchWindow {
         half_length_m: scenario.contact.nonhertz.search_half_length_m,

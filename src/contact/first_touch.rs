@@ -58,8 +58,9 @@ pub fn first_touch(
     for j in 0..ny {
         for i in 0..nx {
             let v = values[j * nx + i];
-            let lowest = (j.saturating_sub(1)..(j + 2).min(ny))
-                .all(|jj| (i.saturating_sub(1)..(i + 2).min(nx)).all(|ii| values[jj * nx + ii] >= v));
+            let lowest = (j.saturating_sub(1)..(j + 2).min(ny)).all(|jj| {
+                (i.saturating_sub(1)..(i + 2).min(nx)).all(|ii| values[jj * nx + ii] >= v)
+            });
             if lowest {
                 minima.push((v, i, j));
             }
@@ -87,7 +88,11 @@ fn refine(
     mut dx: f64,
     mut dy: f64,
 ) -> Result<FirstTouch, ContactError> {
-    let mut best = FirstTouch { x_m: x, y_m: y, h_m: h0 };
+    let mut best = FirstTouch {
+        x_m: x,
+        y_m: y,
+        h_m: h0,
+    };
     let mut values = vec![0.0; REFINE_POINTS * REFINE_POINTS];
     while dx.max(dy) > FINE_STEP_M {
         let (x_lo, x_hi) = clamped(best.x_m, 2.0 * dx, window.half_length_m);
@@ -147,12 +152,19 @@ mod tests {
     fn kinked_minimum_off_the_lattice() {
         let (x0, y0, h0) = (3.219_876_54e-3, -1.234_567_8e-3, 7e-6);
         let h = move |x: f64, y: f64| {
-            let v = if x < x0 { 0.05 * (x0 - x) } else { 0.02 * (x - x0) };
+            let v = if x < x0 {
+                0.05 * (x0 - x)
+            } else {
+                0.02 * (x - x0)
+            };
             h0 + v + (y - y0).powi(2) / 0.6
         };
         let t = first_touch(&h, &WINDOW).unwrap();
         assert!((t.h_m - h0).abs() < 5e-11, "{t:?}");
-        assert!((t.x_m - x0).abs() < 2e-9 && (t.y_m - y0).abs() < 1e-6, "{t:?}");
+        assert!(
+            (t.x_m - x0).abs() < 2e-9 && (t.y_m - y0).abs() < 1e-6,
+            "{t:?}"
+        );
     }
 
     /// Two minima 10 mm apart, the deeper one narrower than the coarse step (a Gaussian dip
@@ -166,7 +178,10 @@ mod tests {
             a.min(b) + y * y / 0.6
         };
         let t = first_touch(&h, &WINDOW).unwrap();
-        assert!((t.h_m - 1e-6).abs() < 1e-12 && (t.x_m - 5.03e-3).abs() < 1e-5, "{t:?}");
+        assert!(
+            (t.h_m - 1e-6).abs() < 1e-12 && (t.x_m - 5.03e-3).abs() < 1e-5,
+            "{t:?}"
+        );
     }
 
     #[test]
