@@ -4,7 +4,7 @@
 //!
 //! Geometry: the scenario's [`ContactGeometry`] (measured map, theoretical flats, roughness,
 //! transverse profiles) at the rotation [`RotatedWheel::from_flat_angle`] of the wheel angle
-//! from "flat centre at the bottom"; approaches are measured from [`first_touch`] over the
+//! from "flat centre at the bottom"; approaches are measured from [`first_touch()`] over the
 //! solver's search window.
 
 use crate::Scenario;
