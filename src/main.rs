@@ -135,7 +135,7 @@ enum FlatCommand {
         #[arg(long, default_value_t = 0.052)]
         length_m: f64,
         /// Chord length at the outermost line divided by that on the running line.
-        #[arg(long, default_value_t = 0.85)]
+        #[arg(long, default_value_t = 0.97)]
         edge_length_ratio: f64,
         /// Width in m of the Hann window that rounds the flat's edges (0 = fresh flat).
         #[arg(long, default_value_t = 0.012)]

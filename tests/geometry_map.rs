@@ -152,7 +152,16 @@ fn synthetic_flat_is_a_sensible_worn_flat() {
         "{depths:?}"
     );
     assert!(depths.iter().all(|&d| d <= depths[running] + 5e-6));
-    assert!(depths[0] < depths[running] - 0.1e-3 && depths[11] < depths[running] - 0.1e-3);
+    // Shallower at the edges, but by less than the rail crown (0.30 m) rises there, so that the
+    // first contact stays near the running line instead of running along the map's edge.
+    for (j, y) in [(0, map.ys_m()[0]), (11, map.ys_m()[11])] {
+        let shallower = depths[running] - depths[j];
+        let crown_rise = y * y / (2.0 * 0.30);
+        assert!(
+            shallower > 0.02e-3 && shallower < crown_rise,
+            "edge line {j}: {shallower} m shallower, crown rises {crown_rise} m"
+        );
+    }
     // Roughness away from the flat: rms ~ 3 um (the spectrum's realised rms is exact over
     // the whole circumference; this is the part away from the flat).
     let away: Vec<f64> = (0..2891)

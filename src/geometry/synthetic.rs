@@ -56,7 +56,7 @@ impl Default for WornFlatSpec {
         Self {
             radius_m: 0.46,
             length_m: 0.052,
-            edge_length_ratio: 0.85,
+            edge_length_ratio: 0.97,
             rounding_m: 0.012,
             lines: 12,
             line_spacing_m: 1e-3,
