@@ -154,6 +154,9 @@ pub fn run(opts: &RunOptions) -> Result<String> {
         .scenario
         .as_ref()
         .map_or("built-in default".to_string(), |p| p.display().to_string());
+    // Options that can be refused are checked before any work or output.
+    let signal_config = with_force_reference(&scenario.signal, opts.force_ref_n)?;
+    let measured = opts.measured.as_deref().map(load_measured).transpose()?;
     let models_run = opts.contact.models();
     let mut prepared = Prepared::new(scenario).context("preparing the simulation")?;
     let (_multi, bars) = progress_bars(&models_run, prepared.layout.steps);
@@ -182,8 +185,6 @@ pub fn run(opts: &RunOptions) -> Result<String> {
     write_acceleration(&dir.join("rail_acceleration.csv"), &histories)?;
     write_string_atomic(&dir.join("scenario.toml"), &s.to_toml_string())?;
 
-    let signal_config = with_force_reference(&s.signal, opts.force_ref_n)?;
-    let measured = opts.measured.as_deref().map(load_measured).transpose()?;
     let layout = &prepared.layout;
     let window = AnalysisWindow::new(
         layout.time_s(layout.window_first_step),

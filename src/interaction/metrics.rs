@@ -19,7 +19,9 @@ pub struct RunMetrics {
     /// Largest |rail acceleration| at the accelerometer in m/s^2.
     pub peak_rail_acceleration_m_s2: f64,
     /// Mean contact force before the impact, over whole sleeper bays ending 0.3 m before the
-    /// flat's centre reaches the rail (the sleeper-passing variation averages out), in N.
+    /// flat's centre reaches the rail (the sleeper-passing variation averages out), in N. When
+    /// the window holds less than a bay there, over the part it holds; NaN (null in JSON) when
+    /// the window starts less than 0.3 m before the impact.
     pub mean_force_before_impact_n: f64,
     /// Wheel position where the peak force occurs in m.
     pub peak_force_position_m: f64,
@@ -44,8 +46,12 @@ impl RunMetrics {
             .fold(0.0_f64, |a, v| a.max(v.abs()));
         let end = layout.impact_x_m - PRE_IMPACT_MARGIN_M;
         let available = end - layout.window_start_x_m;
-        let bays = (available / sleeper_spacing_m).floor().max(1.0);
-        let start = end - bays * sleeper_spacing_m;
+        let bays = (available / sleeper_spacing_m).floor();
+        let start = if bays >= 1.0 {
+            end - bays * sleeper_spacing_m
+        } else {
+            layout.window_start_x_m
+        };
         let before: Vec<f64> = hist
             .wheel_position_m
             .iter()
