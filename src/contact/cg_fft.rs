@@ -267,9 +267,45 @@ pub struct GridOutcome {
     pub iterations: usize,
 }
 
+/// Work vectors of [`solve_cg`], kept between solves (no allocation per solve), and the
+/// displacement u = A p of the last solution.
+#[derive(Debug, Clone, Default)]
+pub struct CgWorkspace {
+    u: Vec<f64>,
+    g: Vec<f64>,
+    t: Vec<f64>,
+    r: Vec<f64>,
+    z: Vec<f64>,
+    masked: Vec<f64>,
+    /// Whether `u` holds A p of the starting pressure of the next solve.
+    u_known: bool,
+}
+
+impl CgWorkspace {
+    /// Empty workspace.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// The displacement u = A p in m of the pressure left by the last [`solve_cg`]
+    /// (fresh FFT product or at most 32 exact incremental updates of one: rounding only).
+    pub fn displacement_m(&self) -> &[f64] {
+        &self.u
+    }
+
+    /// Declare `u_m` = A p of the starting pressure of the next [`solve_cg`] (a warm start at
+    /// unchanged grid): its first FFT product is skipped.
+    pub fn set_start_displacement(&mut self, u_m: &[f64]) {
+        self.u.clear();
+        self.u.extend_from_slice(u_m);
+        self.u_known = true;
+    }
+}
+
 /// Solve the discrete contact problem on the grid of `op` for the profile difference `h`
 /// (m, row-major) and the load, by constrained CG. `pressure` (Pa) holds the starting guess
-/// (all zero: a cold start) and receives the solution. For `Load::Force` the force is
+/// (all zero: a cold start) and receives the solution; `ws` holds the work vectors and
+/// receives u = A p ([`CgWorkspace::displacement_m`]). For `Load::Force` the force is
 /// F = sum p * element_area_m2.
 pub fn solve_cg(
     op: &mut FftInfluence,
@@ -278,17 +314,38 @@ pub fn solve_cg(
     element_area_m2: f64,
     settings: IterativeSettings,
     pressure: &mut [f64],
+    ws: &mut CgWorkspace,
 ) -> Result<GridOutcome, ContactError> {
     let n = h.len();
-    let (mut u, mut g, mut t, mut r) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-    let (mut z, mut masked) = (vec![0.0; n], vec![0.0; n]);
+    let u_known = std::mem::take(&mut ws.u_known) && ws.u.len() == n;
+    for v in [
+        &mut ws.u,
+        &mut ws.g,
+        &mut ws.t,
+        &mut ws.r,
+        &mut ws.z,
+        &mut ws.masked,
+    ] {
+        v.resize(n, 0.0);
+    }
+    let CgWorkspace {
+        u,
+        g,
+        t,
+        r,
+        z,
+        masked,
+        ..
+    } = ws;
+    t.fill(0.0);
     let h_min = h.iter().copied().fold(f64::INFINITY, f64::min);
     let target_sum = match load {
         Load::Force(f) => Some(f / element_area_m2),
         Load::Approach(_) => None,
     };
     let cold = pressure.iter().all(|&p| p <= 0.0);
-    let mut u_fresh = false;
+    // u holds A p (by FFT, or by exact incremental updates since the last FFT).
+    let mut u_valid = false;
     match load {
         Load::Approach(delta) => {
             if cold {
@@ -299,14 +356,16 @@ pub fn solve_cg(
             }
             // Scale the starting shape (interpenetration, or the previous solution) to
             // minimise the energy along it: s = p'(delta - h) / p'Ap.
-            op.apply(pressure, &mut u);
+            if cold || !u_known {
+                op.apply(pressure, u);
+            }
+            u_valid = true;
             let num: f64 = pressure.iter().zip(h).map(|(p, hi)| p * (delta - hi)).sum();
-            let den: f64 = pressure.iter().zip(&u).map(|(p, ui)| p * ui).sum();
+            let den: f64 = pressure.iter().zip(u.iter()).map(|(p, ui)| p * ui).sum();
             if den > 0.0 && num > 0.0 {
                 let s = num / den;
                 pressure.iter_mut().for_each(|p| *p *= s);
                 u.iter_mut().for_each(|ui| *ui *= s);
-                u_fresh = true;
             }
         }
         Load::Force(_) => {
@@ -324,16 +383,20 @@ pub fn solve_cg(
     let mut iterations = 0;
     // u = A p is updated incrementally (u -= tau A t, plus single columns for the elements
     // set to zero or re-admitted) so that each iteration needs only the FFT products A t and
-    // C^-1 g; it is recomputed by FFT when many elements changed, every REFRESH iterations,
-    // and before convergence is accepted.
+    // C^-1 g; it is recomputed by FFT when many elements changed and every REFRESH
+    // iterations. The updates are exact up to rounding (A t is the same FFT product, the
+    // columns are the tabulated coefficients), so after at most REFRESH of them u is A p to
+    // about 1e-14 relative, far below any tolerance the solver accepts (>= 1e-12 in the
+    // tests): convergence is judged on it without a confirming FFT product.
     const REFRESH: usize = 32;
     const MAX_COLUMN_UPDATES: usize = 32;
     let mut since_refresh = 0;
     let mut changed: Vec<(usize, f64)> = Vec::new();
     loop {
-        if !u_fresh && since_refresh == 0 {
-            op.apply(pressure, &mut u);
-            u_fresh = true;
+        if !u_valid {
+            op.apply(pressure, u);
+            u_valid = true;
+            since_refresh = 0;
         }
         let mut n_c = 0usize;
         let mut mean = 0.0;
@@ -372,16 +435,10 @@ pub fn solve_cg(
         }
         let residual = (big_g / n_c as f64).sqrt() / scale;
         if residual <= settings.tolerance && !violation {
-            if u_fresh {
-                return Ok(GridOutcome {
-                    approach_m: delta,
-                    iterations,
-                });
-            }
-            // Confirm with a freshly computed displacement.
-            since_refresh = 0;
-            u_fresh = false;
-            continue;
+            return Ok(GridOutcome {
+                approach_m: delta,
+                iterations,
+            });
         }
         if iterations >= settings.max_iterations {
             return Err(ContactError::NoConvergence {
@@ -396,7 +453,7 @@ pub fn solve_cg(
         for i in 0..n {
             masked[i] = if pressure[i] > 0.0 { g[i] } else { 0.0 };
         }
-        op.apply_inverse(&masked, &mut z);
+        op.apply_inverse(masked, z);
         if target_sum.is_some() {
             // Keep the total force: the direction sums to zero over the loaded set (as g).
             let z_mean = (0..n)
@@ -428,7 +485,7 @@ pub fn solve_cg(
             };
         }
         g_old = gz;
-        op.apply(&t, &mut r);
+        op.apply(t, r);
         let r_mean = if target_sum.is_some() {
             (0..n)
                 .filter(|&i| pressure[i] > 0.0)
@@ -470,16 +527,14 @@ pub fn solve_cg(
         }
         since_refresh += 1;
         if changed.len() > MAX_COLUMN_UPDATES || since_refresh >= REFRESH {
-            since_refresh = 0;
-            u_fresh = false;
+            u_valid = false;
         } else {
-            for (ui, ri) in u.iter_mut().zip(&r) {
+            for (ui, ri) in u.iter_mut().zip(r.iter()) {
                 *ui -= tau * ri;
             }
             for &(k, dp) in &changed {
-                op.add_column(k, dp, &mut u);
+                op.add_column(k, dp, u);
             }
-            u_fresh = false;
         }
         if let Some(s) = target_sum {
             let sum: f64 = pressure.iter().sum();

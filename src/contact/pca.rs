@@ -29,7 +29,7 @@
 
 use super::active_set::solve_active_set;
 use super::cg_fft::{
-    FftInfluence, GridOutcome, IterativeSettings, smooth_size, solve_cg, solve_masked,
+    CgWorkspace, FftInfluence, GridOutcome, IterativeSettings, smooth_size, solve_cg, solve_masked,
 };
 use super::influence::InfluenceTable;
 use super::{
@@ -69,6 +69,10 @@ struct WarmState {
     pca: LatticeBox,
     pressure: Vec<f64>,
     approach_m: f64,
+    /// h on the PCA.
+    h: Vec<f64>,
+    /// u = A p on the PCA (CG solver only).
+    displacement: Option<Vec<f64>>,
 }
 
 /// Number of FFT operators kept (one per PCA size).
@@ -94,6 +98,7 @@ pub struct NonHertzSolver {
     h: Vec<f64>,
     xs: Vec<f64>,
     ys: Vec<f64>,
+    workspace: CgWorkspace,
 }
 
 impl NonHertzSolver {
@@ -139,6 +144,7 @@ impl NonHertzSolver {
             h: Vec::new(),
             xs: Vec::new(),
             ys: Vec::new(),
+            workspace: CgWorkspace::new(),
         })
     }
 
@@ -291,6 +297,13 @@ impl NonHertzSolver {
             let mut pressure = vec![0.0; pca.elements()];
             if let Some(w) = &pressure_prev {
                 map_pressure(&w.pca, &w.pressure, &pca, &mut pressure);
+                // Same box and same h (a second solve within a time step): A p is known.
+                if let Some(u) = &w.displacement
+                    && w.pca == pca
+                    && w.h == self.h
+                {
+                    self.workspace.set_start_displacement(u);
+                }
             }
             // fit_box leaves h sampled on the returned box.
             let outcome = self.solve_grid(&pca, load, &mut pressure)?;
@@ -301,6 +314,9 @@ impl NonHertzSolver {
                 pca,
                 pressure,
                 approach_m: outcome.approach_m,
+                h: self.h.clone(),
+                displacement: (self.kind == NonHertzSolverKind::Cg)
+                    .then(|| self.workspace.displacement_m().to_vec()),
             };
             if boundary_loaded || boundary_penetrates {
                 // Enlarge for the solved approach (a little beyond it for a force).
@@ -369,7 +385,15 @@ impl NonHertzSolver {
                     .operators
                     .get_mut(&key)
                     .ok_or_else(|| ContactError::Numerical("FFT operator cache".to_string()))?;
-                solve_cg(op, &self.h, load, area, self.settings, pressure)
+                solve_cg(
+                    op,
+                    &self.h,
+                    load,
+                    area,
+                    self.settings,
+                    pressure,
+                    &mut self.workspace,
+                )
             }
         }
     }
