@@ -73,6 +73,15 @@ struct WarmState {
     h: Vec<f64>,
     /// u = A p on the PCA (CG solver only).
     displacement: Option<Vec<f64>>,
+    /// The final solution for the previous h (the previous time step), for extrapolation.
+    earlier: Option<EarlierSolution>,
+}
+
+/// A solution for an earlier profile difference h.
+#[derive(Debug, Clone)]
+struct EarlierSolution {
+    pca: LatticeBox,
+    pressure: Vec<f64>,
 }
 
 /// Number of FFT operators kept (one per PCA size).
@@ -269,7 +278,8 @@ impl NonHertzSolver {
         let mut start = warm.as_ref().map(|w| w.pca);
         let mut pressure_prev = warm;
         let mut iterations = 0;
-        for _ in 0..MAX_ROUNDS {
+        let mut earlier = None;
+        for round in 0..MAX_ROUNDS {
             let pca = match self.fit_box(h, start, estimate)? {
                 Some(b) => b,
                 None => {
@@ -297,12 +307,35 @@ impl NonHertzSolver {
             let mut pressure = vec![0.0; pca.elements()];
             if let Some(w) = &pressure_prev {
                 map_pressure(&w.pca, &w.pressure, &pca, &mut pressure);
+                let same_grid = w.pca == pca && w.h == self.h;
                 // Same box and same h (a second solve within a time step): A p is known.
                 if let Some(u) = &w.displacement
-                    && w.pca == pca
-                    && w.h == self.h
+                    && same_grid
                 {
                     self.workspace.set_start_displacement(u);
+                }
+                if round == 0 {
+                    if same_grid {
+                        earlier = w.earlier.clone();
+                    } else {
+                        // A new h (the next time step): start from the linear extrapolation
+                        // 2 p_n - p_(n-1) of the last two h's solutions on the same box
+                        // (second order in the time step instead of first), clipped at 0.
+                        if let Some(e) = &w.earlier
+                            && e.pca == pca
+                            && w.pca == pca
+                        {
+                            for ((p, &pn), &pe) in
+                                pressure.iter_mut().zip(&w.pressure).zip(&e.pressure)
+                            {
+                                *p = (2.0 * pn - pe).max(0.0);
+                            }
+                        }
+                        earlier = Some(EarlierSolution {
+                            pca: w.pca,
+                            pressure: w.pressure.clone(),
+                        });
+                    }
                 }
             }
             // fit_box leaves h sampled on the returned box.
@@ -317,6 +350,7 @@ impl NonHertzSolver {
                 h: self.h.clone(),
                 displacement: (self.kind == NonHertzSolverKind::Cg)
                     .then(|| self.workspace.displacement_m().to_vec()),
+                earlier: earlier.clone(),
             };
             if boundary_loaded || boundary_penetrates {
                 // Enlarge for the solved approach (a little beyond it for a force).
