@@ -337,6 +337,15 @@ pub fn solve_cg(
         masked,
         ..
     } = ws;
+    // Plain slices: the loops below then keep their base pointers in registers.
+    let (u, g, t, r, z, masked) = (
+        &mut u[..],
+        &mut g[..],
+        &mut t[..],
+        &mut r[..],
+        &mut z[..],
+        &mut masked[..],
+    );
     t.fill(0.0);
     let h_min = h.iter().copied().fold(f64::INFINITY, f64::min);
     let target_sum = match load {
