@@ -219,6 +219,39 @@ fn zero_force_below_touch_and_warm_equals_cold() {
     }
 }
 
+/// The coupling pattern of one time step: a second solve on the same h at an approach
+/// 1e-4 larger starts from the previous pressure and its known displacement A p (no FFT
+/// product before the first iteration) and equals a cold solve to 1e-8 (both converge to a
+/// 1e-10 residual); being a small correction it needs fewer CG iterations than a cold solve
+/// (measured 6 against 15 at tolerance 1e-10, the correction being 1e-4 of the gap scale;
+/// about 2 at the default 1e-6 in the time loop).
+#[test]
+fn second_solve_in_a_time_step_is_cheap_and_equals_cold() {
+    let delta = hertz().approach_m(33.0e3);
+    let mut warm = solver(0.5e-3, 0.5e-3, NonHertzSolverKind::Cg);
+    let mut cold = solver(0.5e-3, 0.5e-3, NonHertzSolverKind::Cg);
+    let first = warm.solve_approach(&quadratic, delta).unwrap();
+    let second = warm
+        .solve_approach(&quadratic, delta * (1.0 + 1e-4))
+        .unwrap();
+    let reference = cold
+        .solve_approach(&quadratic, delta * (1.0 + 1e-4))
+        .unwrap();
+    assert!(
+        rel(second.force_n, reference.force_n) < 1e-8,
+        "{} vs {}",
+        second.force_n,
+        reference.force_n
+    );
+    assert!(second.force_n > first.force_n);
+    assert!(
+        2 * second.iterations < reference.iterations,
+        "warm {} cold {} iterations",
+        second.iterations,
+        reference.iterations
+    );
+}
+
 /// A rotating flat as in the time loop: the patch moves along x, changes from short to long
 /// and back; warm-started solves (PCA and pressure of the previous angle) equal cold solves
 /// to 1e-8 (both converge to a 1e-10 residual).
