@@ -12,13 +12,14 @@
 //! conjugate directions restricted to the loaded set, negative pressures set to zero after
 //! each step, and elements with p = 0 and a negative gap re-admitted with p = -tau g (then the
 //! conjugacy is restarted). The directions are preconditioned with the inverse of the
-//! circulant approximation C of A (the kernel's spectrum on the padded grid; it is not
-//! positive everywhere, e.g. min/max = -0.03 on a 100 × 8 grid, so it is floored at 1e-3 of
-//! its maximum, which keeps C^-1 positive definite), z = P C^-1 P g with P the restriction to
-//! the loaded set, in the spirit of
-//! Vollebregt's FFT preconditioner (2014, without his deflation): it cuts the iterations from
-//! about 83 to 18 on 65k elements at tolerance 1e-9 (see the README benchmark), at the price
-//! of a second FFT product per iteration. For a prescribed force the mean gap over the loaded
+//! circulant approximation C of A: Strang's circulant on the unpadded nx × ny grid (periodic;
+//! offsets d and n - d both take K(min(d, n - d))). Its spectrum is not positive everywhere,
+//! so it is floored at 1e-3 of its maximum, which keeps C^-1 positive definite;
+//! z = P C^-1 P g with P the restriction to the loaded set, in the spirit of Vollebregt's FFT
+//! preconditioner (2014, without his deflation): it cuts the iterations from about 83 to 19
+//! on 65k elements at tolerance 1e-9 (see the README benchmark), at the price of a second,
+//! 4 times smaller FFT product per iteration (the padded grid's spectrum, used before, gives
+//! the same iterations +-1 at 4 times the FFT size). For a prescribed force the mean gap over the loaded
 //! set is removed from the gradient, the direction and A t, and p is rescaled to the force
 //! after each step; the approach is then that mean gap.
 //!
@@ -73,7 +74,8 @@ pub struct FftInfluence {
     /// Spectrum of the kernel, scaled by 1/(px py), layout kx * py + ky. The circulant kernel
     /// is even in both directions, so its spectrum is real.
     kernel_hat: Vec<f64>,
-    /// Preconditioner symbol: the inverse of the kernel spectrum (floored), scaled likewise.
+    /// The inverse of the kernel spectrum (floored), scaled likewise: the preconditioner's
+    /// symbol on the periodic grid.
     inverse_hat: Vec<f64>,
     spec: Vec<Complex<f64>>,
     row_real: Vec<f64>,
@@ -82,14 +84,29 @@ pub struct FftInfluence {
     scratch_y: Vec<Complex<f64>>,
     /// The coefficients themselves, for sparse column updates.
     table: InfluenceTable,
+    /// The preconditioner's operator on the unpadded periodic grid (Strang's circulant),
+    /// when used.
+    periodic: Option<Box<FftInfluence>>,
 }
 
 impl FftInfluence {
     /// Plans and kernel spectrum for the grid of `table` (nx × ny).
     pub fn new(table: &InfluenceTable) -> Self {
         let (nx, ny) = table.size();
-        let px = smooth_even_size(2 * nx - 1);
-        let py = smooth_even_size(2 * ny - 1);
+        let mut op = Self::build(
+            table,
+            smooth_even_size(2 * nx - 1),
+            smooth_even_size(2 * ny - 1),
+            false,
+        );
+        op.periodic = Some(Box::new(Self::build(table, nx, ny, true)));
+        op
+    }
+
+    /// Plans and spectra on a px × py grid: zero-padded linear convolution, or (periodic,
+    /// px = nx, py = ny) Strang's circulant, offsets d and n - d both given K(min(d, n - d)).
+    fn build(table: &InfluenceTable, px: usize, py: usize, periodic: bool) -> Self {
+        let (nx, ny) = table.size();
         let mut rp = RealFftPlanner::<f64>::new();
         let r2c = rp.plan_fft_forward(px);
         let c2r = rp.plan_fft_inverse(px);
@@ -122,10 +139,22 @@ impl FftInfluence {
             scratch_real,
             scratch_y,
             table: table.clone(),
+            periodic: None,
         };
         // Circulant kernel: offset d stored at index d mod p (negative offsets wrap).
         let mut kernel = vec![0.0; px * py];
+        if periodic {
+            for row in 0..py {
+                for col in 0..px {
+                    let (di, dj) = (col.min(px - col), row.min(py - row));
+                    kernel[row * px + col] = table.coefficient(di as isize, dj as isize);
+                }
+            }
+        }
         for dj in -(ny as isize - 1)..(ny as isize) {
+            if periodic {
+                break;
+            }
             let row = dj.rem_euclid(py as isize) as usize;
             for di in -(nx as isize - 1)..(nx as isize) {
                 let col = di.rem_euclid(px as isize) as usize;
@@ -205,9 +234,13 @@ impl FftInfluence {
         self.convolve(p, u, false);
     }
 
-    /// z = C^-1 g with C the circulant (padded-grid) approximation of A: the FFT
+    /// z = C^-1 g with C Strang's circulant approximation of A on the nx × ny grid: the FFT
     /// preconditioner.
     pub fn apply_inverse(&mut self, g: &[f64], z: &mut [f64]) {
+        if let Some(periodic) = &mut self.periodic {
+            periodic.convolve(g, z, true);
+            return;
+        }
         self.convolve(g, z, true);
     }
 
@@ -239,7 +272,9 @@ impl FftInfluence {
                 // The product of two real signals' spectra: DC and Nyquist are real up to
                 // rounding.
                 row[0].im = 0.0;
-                row[kl - 1].im = 0.0;
+                if self.px.is_multiple_of(2) {
+                    row[kl - 1].im = 0.0;
+                }
                 let _ =
                     self.c2r
                         .process_with_scratch(row, &mut self.row_real, &mut self.scratch_real);
