@@ -12,13 +12,14 @@
 //! conjugate directions restricted to the loaded set, negative pressures set to zero after
 //! each step, and elements with p = 0 and a negative gap re-admitted with p = -tau g (then the
 //! conjugacy is restarted). The directions are preconditioned with the inverse of the
-//! circulant approximation C of A (the kernel's spectrum on the padded grid; it is not
-//! positive everywhere, e.g. min/max = -0.03 on a 100 × 8 grid, so it is floored at 1e-3 of
-//! its maximum, which keeps C^-1 positive definite), z = P C^-1 P g with P the restriction to
-//! the loaded set, in the spirit of
-//! Vollebregt's FFT preconditioner (2014, without his deflation): it cuts the iterations from
-//! about 83 to 18 on 65k elements at tolerance 1e-9 (see the README benchmark), at the price
-//! of a second FFT product per iteration. For a prescribed force the mean gap over the loaded
+//! circulant approximation C of A: Strang's circulant on the unpadded nx × ny grid (periodic;
+//! offsets d and n - d both take K(min(d, n - d))). Its spectrum is not positive everywhere,
+//! so it is floored at 1e-3 of its maximum, which keeps C^-1 positive definite;
+//! z = P C^-1 P g with P the restriction to the loaded set, in the spirit of Vollebregt's FFT
+//! preconditioner (2014, without his deflation): it cuts the iterations from about 83 to 19
+//! on 65k elements at tolerance 1e-9 (see the README benchmark), at the price of a second,
+//! 4 times smaller FFT product per iteration (the padded grid's spectrum, used before, gives
+//! the same iterations +-1 at 4 times the FFT size). For a prescribed force the mean gap over the loaded
 //! set is removed from the gradient, the direction and A t, and p is rescaled to the force
 //! after each step; the approach is then that mean gap.
 //!
@@ -73,7 +74,8 @@ pub struct FftInfluence {
     /// Spectrum of the kernel, scaled by 1/(px py), layout kx * py + ky. The circulant kernel
     /// is even in both directions, so its spectrum is real.
     kernel_hat: Vec<f64>,
-    /// Preconditioner symbol: the inverse of the kernel spectrum (floored), scaled likewise.
+    /// The inverse of the kernel spectrum (floored), scaled likewise: the preconditioner's
+    /// symbol on the periodic grid.
     inverse_hat: Vec<f64>,
     spec: Vec<Complex<f64>>,
     row_real: Vec<f64>,
@@ -82,14 +84,29 @@ pub struct FftInfluence {
     scratch_y: Vec<Complex<f64>>,
     /// The coefficients themselves, for sparse column updates.
     table: InfluenceTable,
+    /// The preconditioner's operator on the unpadded periodic grid (Strang's circulant),
+    /// when used.
+    periodic: Option<Box<FftInfluence>>,
 }
 
 impl FftInfluence {
     /// Plans and kernel spectrum for the grid of `table` (nx × ny).
     pub fn new(table: &InfluenceTable) -> Self {
         let (nx, ny) = table.size();
-        let px = smooth_even_size(2 * nx - 1);
-        let py = smooth_even_size(2 * ny - 1);
+        let mut op = Self::build(
+            table,
+            smooth_even_size(2 * nx - 1),
+            smooth_even_size(2 * ny - 1),
+            false,
+        );
+        op.periodic = Some(Box::new(Self::build(table, nx, ny, true)));
+        op
+    }
+
+    /// Plans and spectra on a px × py grid: zero-padded linear convolution, or (periodic,
+    /// px = nx, py = ny) Strang's circulant, offsets d and n - d both given K(min(d, n - d)).
+    fn build(table: &InfluenceTable, px: usize, py: usize, periodic: bool) -> Self {
+        let (nx, ny) = table.size();
         let mut rp = RealFftPlanner::<f64>::new();
         let r2c = rp.plan_fft_forward(px);
         let c2r = rp.plan_fft_inverse(px);
@@ -122,10 +139,22 @@ impl FftInfluence {
             scratch_real,
             scratch_y,
             table: table.clone(),
+            periodic: None,
         };
         // Circulant kernel: offset d stored at index d mod p (negative offsets wrap).
         let mut kernel = vec![0.0; px * py];
+        if periodic {
+            for row in 0..py {
+                for col in 0..px {
+                    let (di, dj) = (col.min(px - col), row.min(py - row));
+                    kernel[row * px + col] = table.coefficient(di as isize, dj as isize);
+                }
+            }
+        }
         for dj in -(ny as isize - 1)..(ny as isize) {
+            if periodic {
+                break;
+            }
             let row = dj.rem_euclid(py as isize) as usize;
             for di in -(nx as isize - 1)..(nx as isize) {
                 let col = di.rem_euclid(px as isize) as usize;
@@ -205,9 +234,13 @@ impl FftInfluence {
         self.convolve(p, u, false);
     }
 
-    /// z = C^-1 g with C the circulant (padded-grid) approximation of A: the FFT
+    /// z = C^-1 g with C Strang's circulant approximation of A on the nx × ny grid: the FFT
     /// preconditioner.
     pub fn apply_inverse(&mut self, g: &[f64], z: &mut [f64]) {
+        if let Some(periodic) = &mut self.periodic {
+            periodic.convolve(g, z, true);
+            return;
+        }
         self.convolve(g, z, true);
     }
 
@@ -239,7 +272,9 @@ impl FftInfluence {
                 // The product of two real signals' spectra: DC and Nyquist are real up to
                 // rounding.
                 row[0].im = 0.0;
-                row[kl - 1].im = 0.0;
+                if self.px.is_multiple_of(2) {
+                    row[kl - 1].im = 0.0;
+                }
                 let _ =
                     self.c2r
                         .process_with_scratch(row, &mut self.row_real, &mut self.scratch_real);
@@ -267,9 +302,45 @@ pub struct GridOutcome {
     pub iterations: usize,
 }
 
+/// Work vectors of [`solve_cg`], kept between solves (no allocation per solve), and the
+/// displacement u = A p of the last solution.
+#[derive(Debug, Clone, Default)]
+pub struct CgWorkspace {
+    u: Vec<f64>,
+    g: Vec<f64>,
+    t: Vec<f64>,
+    r: Vec<f64>,
+    z: Vec<f64>,
+    masked: Vec<f64>,
+    /// Whether `u` holds A p of the starting pressure of the next solve.
+    u_known: bool,
+}
+
+impl CgWorkspace {
+    /// Empty workspace.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// The displacement u = A p in m of the pressure left by the last [`solve_cg`]
+    /// (fresh FFT product or at most 32 exact incremental updates of one: rounding only).
+    pub fn displacement_m(&self) -> &[f64] {
+        &self.u
+    }
+
+    /// Declare `u_m` = A p of the starting pressure of the next [`solve_cg`] (a warm start at
+    /// unchanged grid): its first FFT product is skipped.
+    pub fn set_start_displacement(&mut self, u_m: &[f64]) {
+        self.u.clear();
+        self.u.extend_from_slice(u_m);
+        self.u_known = true;
+    }
+}
+
 /// Solve the discrete contact problem on the grid of `op` for the profile difference `h`
 /// (m, row-major) and the load, by constrained CG. `pressure` (Pa) holds the starting guess
-/// (all zero: a cold start) and receives the solution. For `Load::Force` the force is
+/// (all zero: a cold start) and receives the solution; `ws` holds the work vectors and
+/// receives u = A p ([`CgWorkspace::displacement_m`]). For `Load::Force` the force is
 /// F = sum p * element_area_m2.
 pub fn solve_cg(
     op: &mut FftInfluence,
@@ -278,17 +349,47 @@ pub fn solve_cg(
     element_area_m2: f64,
     settings: IterativeSettings,
     pressure: &mut [f64],
+    ws: &mut CgWorkspace,
 ) -> Result<GridOutcome, ContactError> {
     let n = h.len();
-    let (mut u, mut g, mut t, mut r) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-    let (mut z, mut masked) = (vec![0.0; n], vec![0.0; n]);
+    let u_known = std::mem::take(&mut ws.u_known) && ws.u.len() == n;
+    for v in [
+        &mut ws.u,
+        &mut ws.g,
+        &mut ws.t,
+        &mut ws.r,
+        &mut ws.z,
+        &mut ws.masked,
+    ] {
+        v.resize(n, 0.0);
+    }
+    let CgWorkspace {
+        u,
+        g,
+        t,
+        r,
+        z,
+        masked,
+        ..
+    } = ws;
+    // Plain slices: the loops below then keep their base pointers in registers.
+    let (u, g, t, r, z, masked) = (
+        &mut u[..],
+        &mut g[..],
+        &mut t[..],
+        &mut r[..],
+        &mut z[..],
+        &mut masked[..],
+    );
+    t.fill(0.0);
     let h_min = h.iter().copied().fold(f64::INFINITY, f64::min);
     let target_sum = match load {
         Load::Force(f) => Some(f / element_area_m2),
         Load::Approach(_) => None,
     };
     let cold = pressure.iter().all(|&p| p <= 0.0);
-    let mut u_fresh = false;
+    // u holds A p (by FFT, or by exact incremental updates since the last FFT).
+    let mut u_valid = false;
     match load {
         Load::Approach(delta) => {
             if cold {
@@ -299,14 +400,16 @@ pub fn solve_cg(
             }
             // Scale the starting shape (interpenetration, or the previous solution) to
             // minimise the energy along it: s = p'(delta - h) / p'Ap.
-            op.apply(pressure, &mut u);
+            if cold || !u_known {
+                op.apply(pressure, u);
+            }
+            u_valid = true;
             let num: f64 = pressure.iter().zip(h).map(|(p, hi)| p * (delta - hi)).sum();
-            let den: f64 = pressure.iter().zip(&u).map(|(p, ui)| p * ui).sum();
+            let den: f64 = pressure.iter().zip(u.iter()).map(|(p, ui)| p * ui).sum();
             if den > 0.0 && num > 0.0 {
                 let s = num / den;
                 pressure.iter_mut().for_each(|p| *p *= s);
                 u.iter_mut().for_each(|ui| *ui *= s);
-                u_fresh = true;
             }
         }
         Load::Force(_) => {
@@ -324,16 +427,20 @@ pub fn solve_cg(
     let mut iterations = 0;
     // u = A p is updated incrementally (u -= tau A t, plus single columns for the elements
     // set to zero or re-admitted) so that each iteration needs only the FFT products A t and
-    // C^-1 g; it is recomputed by FFT when many elements changed, every REFRESH iterations,
-    // and before convergence is accepted.
+    // C^-1 g; it is recomputed by FFT when many elements changed and every REFRESH
+    // iterations. The updates are exact up to rounding (A t is the same FFT product, the
+    // columns are the tabulated coefficients), so after at most REFRESH of them u is A p to
+    // about 1e-14 relative, far below any tolerance the solver accepts (>= 1e-12 in the
+    // tests): convergence is judged on it without a confirming FFT product.
     const REFRESH: usize = 32;
     const MAX_COLUMN_UPDATES: usize = 32;
     let mut since_refresh = 0;
     let mut changed: Vec<(usize, f64)> = Vec::new();
     loop {
-        if !u_fresh && since_refresh == 0 {
-            op.apply(pressure, &mut u);
-            u_fresh = true;
+        if !u_valid {
+            op.apply(pressure, u);
+            u_valid = true;
+            since_refresh = 0;
         }
         let mut n_c = 0usize;
         let mut mean = 0.0;
@@ -372,16 +479,10 @@ pub fn solve_cg(
         }
         let residual = (big_g / n_c as f64).sqrt() / scale;
         if residual <= settings.tolerance && !violation {
-            if u_fresh {
-                return Ok(GridOutcome {
-                    approach_m: delta,
-                    iterations,
-                });
-            }
-            // Confirm with a freshly computed displacement.
-            since_refresh = 0;
-            u_fresh = false;
-            continue;
+            return Ok(GridOutcome {
+                approach_m: delta,
+                iterations,
+            });
         }
         if iterations >= settings.max_iterations {
             return Err(ContactError::NoConvergence {
@@ -396,7 +497,7 @@ pub fn solve_cg(
         for i in 0..n {
             masked[i] = if pressure[i] > 0.0 { g[i] } else { 0.0 };
         }
-        op.apply_inverse(&masked, &mut z);
+        op.apply_inverse(masked, z);
         if target_sum.is_some() {
             // Keep the total force: the direction sums to zero over the loaded set (as g).
             let z_mean = (0..n)
@@ -428,7 +529,7 @@ pub fn solve_cg(
             };
         }
         g_old = gz;
-        op.apply(&t, &mut r);
+        op.apply(t, r);
         let r_mean = if target_sum.is_some() {
             (0..n)
                 .filter(|&i| pressure[i] > 0.0)
@@ -470,16 +571,14 @@ pub fn solve_cg(
         }
         since_refresh += 1;
         if changed.len() > MAX_COLUMN_UPDATES || since_refresh >= REFRESH {
-            since_refresh = 0;
-            u_fresh = false;
+            u_valid = false;
         } else {
-            for (ui, ri) in u.iter_mut().zip(&r) {
+            for (ui, ri) in u.iter_mut().zip(r.iter()) {
                 *ui -= tau * ri;
             }
             for &(k, dp) in &changed {
-                op.add_column(k, dp, &mut u);
+                op.add_column(k, dp, u);
             }
-            u_fresh = false;
         }
         if let Some(s) = target_sum {
             let sum: f64 = pressure.iter().sum();
