@@ -138,3 +138,32 @@ fn newmark_reproduces_modal_run_over_the_flat() {
         "modal vs Newmark: {worst} N of {fmax} N"
     );
 }
+
+#[test]
+fn nonhertz_runs_over_a_fresh_flat() {
+    // A fresh flat's edges are kinks: at entry and landing the contact shrinks to a few
+    // elements, which must not stop the solver (a regression test). At 60.5 km/h, far above the
+    // rigid-track loss-of-contact speed (~18 km/h for a 50 mm flat), both models lose contact
+    // and land with an impact.
+    let mut s = scenario();
+    s.wheel_surface.measured_map.clear();
+    s.wheel_surface.flats = vec![railimpact::scenario::FlatConfig {
+        shape: railimpact::scenario::FlatShape::Fresh,
+        length_m: 0.05,
+        depth_m: 0.0,
+        centre_arc_m: 1.0,
+    }];
+    s.simulation.revolutions = 0.1;
+    s.simulation.run_in_m = 0.1;
+    let mut p = Prepared::new(s).unwrap();
+    let h = p
+        .simulate(&[ContactModel::Hertz, ContactModel::NonHertz], &|_, _| {})
+        .unwrap();
+    let f0 = p.scenario.vehicle.static_load_n;
+    for hist in &h {
+        let f = &hist.contact_force_n;
+        let min = f.iter().cloned().fold(f64::INFINITY, f64::min);
+        assert_eq!(min, 0.0, "{}: no loss of contact", hist.model);
+        assert!(peak(f) > 2.0 * f0, "{}: peak {} N", hist.model, peak(f));
+    }
+}

@@ -436,6 +436,7 @@ pub fn solve_cg(
     const MAX_COLUMN_UPDATES: usize = 32;
     let mut since_refresh = 0;
     let mut changed: Vec<(usize, f64)> = Vec::new();
+    let mut restarted = false;
     loop {
         if !u_valid {
             op.apply(pressure, u);
@@ -452,9 +453,25 @@ pub fn solve_cg(
             }
         }
         if n_c == 0 {
-            return Err(ContactError::Numerical(
-                "CG lost every loaded element (no contact left)".to_string(),
-            ));
+            // A projected step can empty a patch of a few elements (a wheel barely touching,
+            // as at a flat's edge). For a prescribed approach the interpenetration shape is a
+            // valid start with a non-empty contact (delta > min h here): restart from it once.
+            match load {
+                Load::Approach(delta) if !restarted => {
+                    restarted = true;
+                    for (p, &hi) in pressure.iter_mut().zip(h) {
+                        *p = (delta - hi).max(0.0);
+                    }
+                    u_valid = false;
+                    restart = true;
+                    continue;
+                }
+                _ => {
+                    return Err(ContactError::Numerical(
+                        "CG lost every loaded element (no contact left)".to_string(),
+                    ));
+                }
+            }
         }
         mean /= n_c as f64;
         let delta = match load {
