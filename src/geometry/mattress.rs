@@ -43,7 +43,38 @@ pub struct MattressBed {
 }
 
 /// Largest Newton iteration count per position before giving up (with an error).
-const MAX_NEWTON: usize = 100;
+pub(crate) const MAX_NEWTON: usize = 100;
+
+/// The approach in m at which a spring bed carries `load_n`: Newton's method on
+/// `force(delta) -> (F, dF/d delta)` from `start_m`, to 1e-11 of the load. Where no spring is
+/// compressed (dF/d delta = 0) the approach jumps to `reach_m()` (the surface closest to the
+/// rail) plus `static_approach_m`. `None` when Newton does not converge in MAX_NEWTON steps.
+pub(crate) fn approach_carrying(
+    load_n: f64,
+    static_approach_m: f64,
+    start_m: f64,
+    mut force: impl FnMut(f64) -> (f64, f64),
+    reach_m: impl Fn() -> f64,
+) -> Option<f64> {
+    let tol = 1e-11 * load_n;
+    let mut delta = start_m;
+    for _ in 0..MAX_NEWTON {
+        let (f, df) = force(delta);
+        if (f - load_n).abs() <= tol {
+            return delta.is_finite().then_some(delta);
+        }
+        if df <= 0.0 {
+            delta = delta.max(reach_m()) + static_approach_m;
+            continue;
+        }
+        let step = (f - load_n) / df;
+        delta -= step;
+        if step.abs() <= 1e-15 * static_approach_m {
+            return delta.is_finite().then_some(delta);
+        }
+    }
+    None
+}
 
 impl MattressBed {
     /// Calibrate on the Hertz solution: `semi_axis_m` = a in the rolling direction at
@@ -119,38 +150,24 @@ impl MattressBed {
             });
         }
         let r_max = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        let tol = 1e-11 * self.load_n;
         let mut out = Vec::with_capacity(values.len());
         let mut delta = self.static_approach_m - values[0];
         for (i, &r_i) in values.iter().enumerate() {
-            let mut converged = false;
-            for _ in 0..MAX_NEWTON {
-                let (f, df) = self.force_n(line, i, delta, r_max);
-                if (f - self.load_n).abs() <= tol {
-                    converged = true;
-                    break;
-                }
-                if df <= 0.0 {
-                    // Out of contact: the approach must at least reach the local surface.
-                    delta = delta.max(-r_i) + self.static_approach_m;
-                    continue;
-                }
-                let step = (f - self.load_n) / df;
-                delta -= step;
-                if step.abs() <= 1e-15 * self.static_approach_m {
-                    converged = true;
-                    break;
-                }
-            }
-            if !converged || !delta.is_finite() {
-                return Err(GeometryError::Numerical {
-                    procedure: "mattress filter".into(),
-                    cause: format!(
-                        "no convergence of the approach at arc {} m after {MAX_NEWTON} Newton steps",
-                        line.position_m(i)
-                    ),
-                });
-            }
+            delta = approach_carrying(
+                self.load_n,
+                self.static_approach_m,
+                delta,
+                |d| self.force_n(line, i, d, r_max),
+                // Out of contact: the approach must at least reach the local surface.
+                || -r_i,
+            )
+            .ok_or_else(|| GeometryError::Numerical {
+                procedure: "mattress filter".into(),
+                cause: format!(
+                    "no convergence of the approach at arc {} m after {MAX_NEWTON} Newton steps",
+                    line.position_m(i)
+                ),
+            })?;
             out.push(delta);
         }
         Ok(out)

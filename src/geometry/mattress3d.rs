@@ -17,7 +17,7 @@
 //! filter is the average weighted by the contact width 2b sqrt(1 - u^2/a^2): 2 J1(ka)/(ka).
 
 use super::line::RoughnessLine;
-use super::mattress::MattressBed;
+use super::mattress::{MAX_NEWTON, MattressBed, approach_carrying};
 use super::{GeometryError, require_positive};
 
 /// A calibrated area spring bed over a set of lines (module documentation).
@@ -30,9 +30,6 @@ pub struct AreaMattress {
     load_n: f64,
     static_approach_m: f64,
 }
-
-/// Largest Newton iteration count per position.
-const MAX_NEWTON: usize = 100;
 
 impl AreaMattress {
     /// Calibrate on the Hertz ellipse (`semi_axes_m` = (a along x, b across)) at `load_n`
@@ -154,43 +151,30 @@ impl AreaMattress {
             f
         };
         let n = lines[0].len();
-        let tol = 1e-11 * self.load_n;
         let mut out = Vec::with_capacity(n);
         let mut delta = self.static_approach_m;
         for i in 0..n {
-            let mut converged = false;
-            for _ in 0..MAX_NEWTON {
-                let (f, df) = force(i, delta);
-                if (f - self.load_n).abs() <= tol {
-                    converged = true;
-                    break;
-                }
-                if df <= 0.0 {
-                    // Out of contact: reach the line that is closest to the rail.
-                    let reach = lines
+            delta = approach_carrying(
+                self.load_n,
+                self.static_approach_m,
+                delta,
+                |d| force(i, d),
+                // Out of contact: reach the line that is closest to the rail.
+                || {
+                    lines
                         .iter()
                         .zip(&self.offsets_m)
                         .map(|(l, o)| o - l.values_m()[i])
-                        .fold(f64::INFINITY, f64::min);
-                    delta = delta.max(reach) + self.static_approach_m;
-                    continue;
-                }
-                let step = (f - self.load_n) / df;
-                delta -= step;
-                if step.abs() <= 1e-15 * self.static_approach_m {
-                    converged = true;
-                    break;
-                }
-            }
-            if !converged || !delta.is_finite() {
-                return Err(GeometryError::Numerical {
-                    procedure: "3D mattress filter".into(),
-                    cause: format!(
-                        "no convergence of the approach at arc {} m after {MAX_NEWTON} Newton steps",
-                        lines[0].position_m(i)
-                    ),
-                });
-            }
+                        .fold(f64::INFINITY, f64::min)
+                },
+            )
+            .ok_or_else(|| GeometryError::Numerical {
+                procedure: "3D mattress filter".into(),
+                cause: format!(
+                    "no convergence of the approach at arc {} m after {MAX_NEWTON} Newton steps",
+                    lines[0].position_m(i)
+                ),
+            })?;
             out.push(self.static_approach_m - delta);
         }
         Ok(lines[0].with_values(out))
