@@ -2,16 +2,9 @@
 
 use railimpact::track::element::TimoshenkoElement;
 
+/// An element of the default (paper's) rail.
 fn rail_element(l: f64) -> TimoshenkoElement {
-    let e = 210e9;
-    let g = e / 2.6;
-    TimoshenkoElement {
-        length_m: l,
-        ei_n_m2: e * 20.18e-6,
-        kga_n: 0.4 * g * 6.48e-3,
-        rho_a_kg_m: 7850.0 * 6.48e-3,
-        rho_i_kg_m: 7850.0 * 20.18e-6,
-    }
+    TimoshenkoElement::of_rail(&railimpact::scenario::RailConfig::default(), l)
 }
 
 fn mat_vec(a: &[[f64; 4]; 4], u: &[f64; 4]) -> [f64; 4] {

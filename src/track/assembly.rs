@@ -105,13 +105,7 @@ impl TrackModel {
         let elements: Vec<TimoshenkoElement> = mesh
             .node_x_m
             .windows(2)
-            .map(|w| TimoshenkoElement {
-                length_m: w[1] - w[0],
-                ei_n_m2: rail.youngs_modulus_pa * rail.second_moment_m4,
-                kga_n: rail.shear_coefficient * rail.shear_modulus_pa() * rail.area_m2,
-                rho_a_kg_m: rail.density_kg_m3 * rail.area_m2,
-                rho_i_kg_m: rail.density_kg_m3 * rail.second_moment_m4,
-            })
+            .map(|w| TimoshenkoElement::of_rail(rail, w[1] - w[0]))
             .collect();
 
         // DOF numbering along the rail, sleeper DOFs after their anchor node.

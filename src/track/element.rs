@@ -31,6 +31,18 @@ pub struct TimoshenkoElement {
 }
 
 impl TimoshenkoElement {
+    /// An element of length `length_m` of the rail `rail`: EI, kappa G A with
+    /// G = E / (2 (1 + nu)), rho A and rho I.
+    pub fn of_rail(rail: &crate::scenario::RailConfig, length_m: f64) -> Self {
+        Self {
+            length_m,
+            ei_n_m2: rail.youngs_modulus_pa * rail.second_moment_m4,
+            kga_n: rail.shear_coefficient * rail.shear_modulus_pa() * rail.area_m2,
+            rho_a_kg_m: rail.density_kg_m3 * rail.area_m2,
+            rho_i_kg_m: rail.density_kg_m3 * rail.second_moment_m4,
+        }
+    }
+
     /// Shear parameter Phi = 12 E I / (kappa G A l^2) (dimensionless).
     pub fn shear_parameter(&self) -> f64 {
         12.0 * self.ei_n_m2 / (self.kga_n * self.length_m * self.length_m)
@@ -177,16 +189,9 @@ impl TimoshenkoElement {
 mod tests {
     use super::*;
 
+    /// An element of the default (paper's) rail.
     fn rail_element(l: f64) -> TimoshenkoElement {
-        let e = 210e9;
-        let g = e / 2.6;
-        TimoshenkoElement {
-            length_m: l,
-            ei_n_m2: e * 20.18e-6,
-            kga_n: 0.4 * g * 6.48e-3,
-            rho_a_kg_m: 7850.0 * 6.48e-3,
-            rho_i_kg_m: 7850.0 * 20.18e-6,
-        }
+        TimoshenkoElement::of_rail(&crate::scenario::RailConfig::default(), l)
     }
 
     /// The closed-form stiffness equals the strain energy integral
