@@ -160,6 +160,52 @@ impl Prepared {
         })
     }
 
+    /// The residual flexibility along the wheel's path of this run ([`TrackPath`]).
+    pub fn track_path(&self) -> TrackPath<'_> {
+        TrackPath::new(
+            &self.track,
+            &self.basis,
+            self.layout.start_x_m - PATH_MARGIN_M,
+            self.layout.window_end_x_m + PATH_MARGIN_M,
+        )
+    }
+
+    /// The contact law of `model` for this scenario.
+    pub fn law(&self, model: ContactModel) -> Result<Box<dyn ContactLaw + '_>, SimulationError> {
+        Ok(match model {
+            ContactModel::Hertz => Box::new(HertzLaw::new(self.hertz, &self.hertz_input)),
+            ContactModel::NonHertz => Box::new(NonHertzLaw::new(
+                NonHertzSolver::from_scenario(&self.scenario)?,
+                &self.geometry,
+                self.hertz,
+            )),
+        })
+    }
+
+    /// One run of the modal time loop with any contact law (`path` from
+    /// [`Prepared::track_path`]); `progress(step)` is called as it advances.
+    pub fn run_law(
+        &self,
+        path: &TrackPath,
+        law: &mut dyn ContactLaw,
+        progress: &mut dyn FnMut(usize),
+    ) -> Result<History, InteractionError> {
+        let s = &self.scenario;
+        let wheel = Wheel {
+            mass_kg: s.vehicle.wheel_mass_kg,
+            static_load_n: s.vehicle.static_load_n,
+        };
+        modal_loop::simulate(
+            &self.modal,
+            path,
+            wheel,
+            &self.layout,
+            s.simulation.accelerometer_position_m,
+            law,
+            progress,
+        )
+    }
+
     /// Run `models` (in parallel when two); `progress(model, step)` is called as they advance.
     /// Returns one history per model, in the order given.
     pub fn simulate(
@@ -168,43 +214,18 @@ impl Prepared {
         progress: &(dyn Fn(ContactModel, usize) + Sync),
     ) -> Result<Vec<History>, SimulationError> {
         let t = Instant::now();
-        let path = TrackPath::new(
-            &self.track,
-            &self.basis,
-            self.layout.start_x_m - PATH_MARGIN_M,
-            self.layout.window_end_x_m + PATH_MARGIN_M,
-        );
-        self.timings.path_s = t.elapsed().as_secs_f64();
         let this = &*self;
+        let path = this.track_path();
+        let path_s = t.elapsed().as_secs_f64();
         let run_one = |model: ContactModel| -> Result<(History, f64), SimulationError> {
             let t = Instant::now();
-            let wrap = |source| SimulationError::Interaction {
-                model: model.name(),
-                source,
-            };
-            let mut law: Box<dyn ContactLaw> = match model {
-                ContactModel::Hertz => Box::new(HertzLaw::new(this.hertz, &this.hertz_input)),
-                ContactModel::NonHertz => Box::new(NonHertzLaw::new(
-                    NonHertzSolver::from_scenario(&this.scenario)?,
-                    &this.geometry,
-                    this.hertz,
-                )),
-            };
-            let s = &this.scenario;
-            let wheel = Wheel {
-                mass_kg: s.vehicle.wheel_mass_kg,
-                static_load_n: s.vehicle.static_load_n,
-            };
-            let hist = modal_loop::simulate(
-                &this.modal,
-                &path,
-                wheel,
-                &this.layout,
-                s.simulation.accelerometer_position_m,
-                law.as_mut(),
-                &mut |n| progress(model, n),
-            )
-            .map_err(wrap)?;
+            let mut law = this.law(model)?;
+            let hist = this
+                .run_law(&path, law.as_mut(), &mut |n| progress(model, n))
+                .map_err(|source| SimulationError::Interaction {
+                    model: model.name(),
+                    source,
+                })?;
             Ok((hist, t.elapsed().as_secs_f64()))
         };
         let results: Vec<Result<(History, f64), SimulationError>> = match models {
@@ -214,6 +235,8 @@ impl Prepared {
             }
             _ => models.iter().map(|&m| run_one(m)).collect(),
         };
+        drop(path);
+        self.timings.path_s = path_s;
         let mut out = Vec::with_capacity(models.len());
         for (model, r) in models.iter().zip(results) {
             let (hist, seconds) = r?;

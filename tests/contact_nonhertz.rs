@@ -385,3 +385,73 @@ fn rotated_wheel_adapter_gives_the_analytic_flat_forces() {
         );
     }
 }
+
+/// A solve in series with a compliance c (one implicit time step) closes F = f(delta0 - c F):
+/// its approach is delta0 - c F to rounding, an approach-prescribed solve there returns the
+/// same force (1e-7: both converge to a 1e-10 residual), the active-set solver gives the
+/// same force on the same grid (1e-6, as for prescribed approaches), c = 0 is the prescribed
+/// approach, and the force falls as c grows.
+#[test]
+fn compliant_solve_closes_the_series_spring() {
+    let theta0 = (0.025 / R_WHEEL).asin();
+    let shapes: Vec<(&str, Shape)> = vec![
+        ("smooth", Box::new(quadratic)),
+        ("flat theta0/2", Box::new(fresh_flat(0.5 * theta0))),
+        ("flat edge", Box::new(fresh_flat(theta0))),
+    ];
+    for (name, h) in &shapes {
+        let h_min = (0..=8000)
+            .map(|k| h(-0.04 + 1e-5 * k as f64, 0.0))
+            .fold(f64::INFINITY, f64::min);
+        let delta0 = h_min + 40e-6;
+        let mut previous = f64::INFINITY;
+        for c in [0.0, 1e-10, 1e-9] {
+            let mut cg = solver(0.5e-3, 0.5e-3, NonHertzSolverKind::Cg);
+            let mut direct = solver(0.5e-3, 0.5e-3, NonHertzSolverKind::ActiveSet);
+            let mut check = solver(0.5e-3, 0.5e-3, NonHertzSolverKind::Cg);
+            let a = cg
+                .solve_compliant(&h.as_ref(), delta0, c, delta0 - c * 33e3)
+                .unwrap();
+            let b = direct
+                .solve_compliant(&h.as_ref(), delta0, c, delta0)
+                .unwrap();
+            let at = check.solve_approach(&h.as_ref(), a.approach_m).unwrap();
+            eprintln!(
+                "{name}, c = {c:e} m/N: F = {:.3} N ({} it), active set {:.3} N, approach solve {:.3} N",
+                a.force_n, a.iterations, b.force_n, at.force_n
+            );
+            assert!(
+                (a.approach_m - (delta0 - c * a.force_n)).abs() < 1e-15,
+                "{name}: approach off the spring line"
+            );
+            assert!(
+                rel(at.force_n, a.force_n) < 1e-7,
+                "{name} {c}: {} vs {}",
+                at.force_n,
+                a.force_n
+            );
+            assert!(
+                rel(b.force_n, a.force_n) < 1e-6,
+                "{name} {c}: active set {} vs CG {}",
+                b.force_n,
+                a.force_n
+            );
+            if c == 0.0 {
+                let plain = check.solve_approach(&h.as_ref(), delta0).unwrap();
+                assert!(rel(plain.force_n, a.force_n) < 1e-7);
+            }
+            assert!(a.force_n > 0.0 && a.force_n < previous, "{name} {c}");
+            previous = a.force_n;
+        }
+    }
+}
+
+/// A free approach short of the rail gives no contact (and the approach itself).
+#[test]
+fn compliant_solve_without_contact() {
+    let mut s = solver(0.5e-3, 0.5e-3, NonHertzSolverKind::Cg);
+    let sol = s.solve_compliant(&quadratic, -1e-6, 1e-9, -2e-6).unwrap();
+    assert_eq!(sol.force_n, 0.0);
+    assert_eq!(sol.approach_m, -1e-6);
+    assert!(s.solve_compliant(&quadratic, 1e-6, -1.0, 0.0).is_err());
+}

@@ -3,8 +3,9 @@
 //! integrator.
 
 use railimpact::Scenario;
+use railimpact::interaction::coupling::LawPoint;
 use railimpact::interaction::laws::HertzLaw;
-use railimpact::interaction::{Wheel, eq14_force_n, newmark};
+use railimpact::interaction::{ContactLaw, InteractionError, Wheel, eq14_force_n, newmark};
 use railimpact::simulation::{ContactModel, Prepared};
 
 /// A scenario whose modal basis is cached in this test binary's scratch directory (the tests
@@ -166,4 +167,53 @@ fn nonhertz_runs_over_a_fresh_flat() {
         assert_eq!(min, 0.0, "{}: no loss of contact", hist.model);
         assert!(peak(f) > 2.0 * f0, "{}: peak {} N", hist.model, peak(f));
     }
+}
+
+/// A law's evaluations only: its steps are closed by the default scalar iteration on
+/// `evaluate` instead of the law's own `close`.
+struct ScalarIteration<'a>(Box<dyn ContactLaw + 'a>);
+
+impl ContactLaw for ScalarIteration<'_> {
+    fn name(&self) -> &'static str {
+        self.0.name()
+    }
+    fn set_wheel_arc(&mut self, s_c_m: f64) -> Result<(), InteractionError> {
+        self.0.set_wheel_arc(s_c_m)
+    }
+    fn evaluate(&mut self, approach_m: f64) -> Result<LawPoint, InteractionError> {
+        self.0.evaluate(approach_m)
+    }
+}
+
+#[test]
+fn series_coupled_nonhertz_step_matches_scalar_iteration() {
+    // The non-Hertz law closes each step with one contact solve in series with the
+    // wheel/track compliance; the scalar iteration solves the same equation F = f(delta_pred -
+    // c F) by Newton on approach-prescribed solves. Over the default flat's impact (loss of
+    // contact and landing included) the two force histories must agree.
+    let mut s = scenario();
+    s.simulation.revolutions = 0.1;
+    s.simulation.run_in_m = 0.1;
+    let p = Prepared::new(s).unwrap();
+    let path = p.track_path();
+    let mut series = p.law(ContactModel::NonHertz).unwrap();
+    let a = p.run_law(&path, series.as_mut(), &mut |_| {}).unwrap();
+    let mut scalar = ScalarIteration(p.law(ContactModel::NonHertz).unwrap());
+    let b = p.run_law(&path, &mut scalar, &mut |_| {}).unwrap();
+    let f0 = p.scenario.vehicle.static_load_n;
+    let fmax = peak(&a.contact_force_n);
+    assert!(fmax > 2.0 * f0, "the window must hold the impact: {fmax} N");
+    assert_eq!(a.law_evaluations, a.steps, "one solve per step");
+    let worst = a
+        .contact_force_n
+        .iter()
+        .zip(&b.contact_force_n)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max);
+    eprintln!(
+        "series vs scalar coupling: worst {worst:.3} N of peak {fmax:.0} N; evaluations per step {:.2} vs {:.2}",
+        a.law_evaluations as f64 / a.steps as f64,
+        b.law_evaluations as f64 / b.steps as f64
+    );
+    assert!(worst < 1e-4 * fmax, "{worst} N");
 }

@@ -7,7 +7,9 @@
 //! is negative (it penetrates). It stops when a pass neither removes nor adds an element.
 //! For a prescribed force F the bordered system [A_CC, -1; 1', 0] [p; delta] = [-h_C; F/dA]
 //! is solved through the Schur complement: with x1 = A^-1 1, x2 = A^-1 h_C,
-//! delta = (F/dA + 1'x2) / (1'x1) and p = delta x1 - x2.
+//! delta = (F/dA + 1'x2) / (1'x1) and p = delta x1 - x2. For an approach in series with a
+//! compliance c ([`Load::Compliant`]) the matrix is A_CC + c dA 1 1' with right-hand side
+//! delta0 - h_C, and delta = delta0 - c dA 1'p.
 //!
 //! Cost O(N_C^3) per pass: kept as the reference for small grids.
 
@@ -37,15 +39,15 @@ pub fn solve_active_set(
         )
     };
     let h_min = h.iter().copied().fold(f64::INFINITY, f64::min);
-    let mut in_set: Vec<bool> = match load {
-        Load::Approach(delta) => h.iter().map(|&hi| hi < delta).collect(),
-        Load::Force(_) => vec![true; n],
-    };
-    let mut delta = match load {
-        Load::Approach(d) => d,
-        Load::Force(_) => h_min,
+    // Prescribed or compliant approach: delta = delta0 - kappa sum p.
+    let line = load.approach_line(element_area_m2);
+    let (delta0, kappa) = line.unwrap_or((h_min, 0.0));
+    let mut in_set: Vec<bool> = match line {
+        Some(_) => h.iter().map(|&hi| hi < delta0).collect(),
+        None => vec![true; n],
     };
     for pass in 1..=max_passes {
+        let delta;
         let set: Vec<usize> = (0..n).filter(|&i| in_set[i]).collect();
         if set.is_empty() {
             return Err(ContactError::Numerical(
@@ -53,17 +55,20 @@ pub fn solve_active_set(
             ));
         }
         let m = set.len();
-        let a = Mat::<f64>::from_fn(m, m, |r, c| coef(set[r], set[c]));
+        // A_CC (+ kappa 1 1' for a compliant approach: sum_C A p + kappa sum p = delta0 - h).
+        let a = Mat::<f64>::from_fn(m, m, |r, c| coef(set[r], set[c]) + kappa);
         let llt = a.llt(Side::Lower).map_err(|e| {
             ContactError::Numerical(format!(
                 "Cholesky factorisation of the {m}×{m} influence matrix failed: {e:?}"
             ))
         })?;
         let p_set: Vec<f64> = match load {
-            Load::Approach(d) => {
-                let rhs = Mat::<f64>::from_fn(m, 1, |r, _| d - h[set[r]]);
+            Load::Approach(_) | Load::Compliant { .. } => {
+                let rhs = Mat::<f64>::from_fn(m, 1, |r, _| delta0 - h[set[r]]);
                 let x = llt.solve(&rhs);
-                (0..m).map(|r| x[(r, 0)]).collect()
+                let p: Vec<f64> = (0..m).map(|r| x[(r, 0)]).collect();
+                delta = delta0 - kappa * p.iter().sum::<f64>();
+                p
             }
             Load::Force(f) => {
                 let rhs = Mat::<f64>::from_fn(m, 2, |r, c| if c == 0 { 1.0 } else { h[set[r]] });

@@ -21,7 +21,11 @@
 //! 4 times smaller FFT product per iteration (the padded grid's spectrum, used before, gives
 //! the same iterations +-1 at 4 times the FFT size). For a prescribed force the mean gap over the loaded
 //! set is removed from the gradient, the direction and A t, and p is rescaled to the force
-//! after each step; the approach is then that mean gap.
+//! after each step; the approach is then that mean gap. For an approach in series with a
+//! compliance c ([`Load::Compliant`]: delta = delta0 - c F) the energy gains (1/2) kappa
+//! (sum p)^2 with kappa = c dA: the gap is taken at the current delta, and the step's
+//! curvature t'At gains kappa (sum t)^2; the preconditioner stays C^-1 (a rank-one change
+//! costs CG at most one iteration).
 //!
 //! Convergence: the RMS gap residual over the loaded elements, relative to the largest
 //! interpenetration max(delta - h), below the tolerance, and no unloaded element
@@ -385,35 +389,47 @@ pub fn solve_cg(
     let h_min = h.iter().copied().fold(f64::INFINITY, f64::min);
     let target_sum = match load {
         Load::Force(f) => Some(f / element_area_m2),
-        Load::Approach(_) => None,
+        Load::Approach(_) | Load::Compliant { .. } => None,
     };
+    // Prescribed or compliant approach: delta = delta0 - kappa sum p.
+    let line = load.approach_line(element_area_m2);
     let cold = pressure.iter().all(|&p| p <= 0.0);
     // u holds A p (by FFT, or by exact incremental updates since the last FFT).
     let mut u_valid = false;
-    match load {
-        Load::Approach(delta) => {
+    match (line, target_sum) {
+        (Some((delta0, kappa)), _) => {
             if cold {
-                // Start from the interpenetration shape.
+                // Start from the interpenetration shape at the largest possible approach.
                 for (p, &hi) in pressure.iter_mut().zip(h) {
-                    *p = (delta - hi).max(0.0);
+                    *p = (delta0 - hi).max(0.0);
                 }
             }
             // Scale the starting shape (interpenetration, or the previous solution) to
-            // minimise the energy along it: s = p'(delta - h) / p'Ap.
+            // minimise the energy along it: s = p'(delta0 - h) / (p'Ap + kappa (sum p)^2).
             if cold || !u_known {
                 op.apply(pressure, u);
             }
             u_valid = true;
-            let num: f64 = pressure.iter().zip(h).map(|(p, hi)| p * (delta - hi)).sum();
-            let den: f64 = pressure.iter().zip(u.iter()).map(|(p, ui)| p * ui).sum();
+            let num: f64 = pressure
+                .iter()
+                .zip(h)
+                .map(|(p, hi)| p * (delta0 - hi))
+                .sum();
+            let sum: f64 = pressure.iter().sum();
+            let den: f64 = pressure
+                .iter()
+                .zip(u.iter())
+                .map(|(p, ui)| p * ui)
+                .sum::<f64>()
+                + kappa * sum * sum;
             if den > 0.0 && num > 0.0 {
                 let s = num / den;
                 pressure.iter_mut().for_each(|p| *p *= s);
                 u.iter_mut().for_each(|ui| *ui *= s);
             }
         }
-        Load::Force(_) => {
-            let s = target_sum.unwrap_or(0.0);
+        (None, target) => {
+            let s = target.unwrap_or(0.0);
             if cold {
                 pressure.fill(s / n as f64);
             } else {
@@ -456,11 +472,11 @@ pub fn solve_cg(
             // A projected step can empty a patch of a few elements (a wheel barely touching,
             // as at a flat's edge). For a prescribed approach the interpenetration shape is a
             // valid start with a non-empty contact (delta > min h here): restart from it once.
-            match load {
-                Load::Approach(delta) if !restarted => {
+            match line {
+                Some((delta0, _)) if !restarted => {
                     restarted = true;
                     for (p, &hi) in pressure.iter_mut().zip(h) {
-                        *p = (delta - hi).max(0.0);
+                        *p = (delta0 - hi).max(0.0);
                     }
                     u_valid = false;
                     restart = true;
@@ -474,9 +490,9 @@ pub fn solve_cg(
             }
         }
         mean /= n_c as f64;
-        let delta = match load {
-            Load::Approach(d) => d,
-            Load::Force(_) => mean,
+        let delta = match line {
+            Some((delta0, kappa)) => delta0 - kappa * pressure.iter().sum::<f64>(),
+            None => mean,
         };
         g.iter_mut().for_each(|gi| *gi -= delta);
         let scale = (delta - h_min).max(f64::MIN_POSITIVE);
@@ -556,12 +572,17 @@ pub fn solve_cg(
         } else {
             0.0
         };
-        let (mut num, mut den) = (0.0, 0.0);
+        let (mut num, mut den, mut t_sum) = (0.0, 0.0, 0.0);
         for i in 0..n {
             if pressure[i] > 0.0 {
                 num += g[i] * t[i];
                 den += (r[i] - r_mean) * t[i];
+                t_sum += t[i];
             }
+        }
+        // The series spring's part of t'(A + kappa 1 1')t.
+        if let Some((_, kappa)) = line {
+            den += kappa * t_sum * t_sum;
         }
         if !(den > 0.0 && den.is_finite()) {
             return Err(ContactError::Numerical(format!(

@@ -104,6 +104,34 @@ pub enum Load {
     Approach(f64),
     /// The total force in N.
     Force(f64),
+    /// The contact in series with a linear spring: the approach is
+    /// delta = free_approach - compliance F, F the contact force. This is one implicit time
+    /// step of the wheel/track interaction (the approach the wheel and rail reach without a
+    /// new force, less the force times their compliance over the step) solved as one contact
+    /// problem: the operator becomes A + c dA 1 1' (dA the element area), still symmetric
+    /// positive definite. `compliance_m_per_n` = 0 is [`Load::Approach`].
+    Compliant {
+        /// Approach in m (frame of h) with no contact force.
+        free_approach_m: f64,
+        /// Compliance c >= 0 in m/N of the spring in series.
+        compliance_m_per_n: f64,
+    },
+}
+
+impl Load {
+    /// The approach as an affine function of the total pressure sum: delta = delta0 - kappa
+    /// sum p, returned as (delta0 in m, kappa in m/Pa) for an element area in m^2; `None`
+    /// for a prescribed force (its approach is an unknown of its own).
+    pub fn approach_line(self, element_area_m2: f64) -> Option<(f64, f64)> {
+        match self {
+            Load::Approach(d) => Some((d, 0.0)),
+            Load::Compliant {
+                free_approach_m,
+                compliance_m_per_n,
+            } => Some((free_approach_m, compliance_m_per_n * element_area_m2)),
+            Load::Force(_) => None,
+        }
+    }
 }
 
 /// Why a contact problem could not be set up or solved.

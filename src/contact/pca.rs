@@ -213,7 +213,48 @@ impl NonHertzSolver {
                 "a finite value",
             ));
         }
-        self.solve(h, Load::Approach(approach_m))
+        self.solve(h, Load::Approach(approach_m), approach_m)
+    }
+
+    /// Compliant-approach solve ([`Load::Compliant`]): the contact in series with a spring of
+    /// compliance `compliance_m_per_n` (>= 0), the approach free_approach - c F. The expected
+    /// approach `estimate_m` only sizes the first PCA (it is clamped to the free approach;
+    /// the PCA is enlarged if the solved approach needs it). Returns zero force when the free
+    /// approach does not reach the rail.
+    pub fn solve_compliant(
+        &mut self,
+        h: &dyn ProfileDifference,
+        free_approach_m: f64,
+        compliance_m_per_n: f64,
+        estimate_m: f64,
+    ) -> Result<ContactSolution, ContactError> {
+        if !free_approach_m.is_finite() {
+            return Err(ContactError::invalid(
+                "free_approach_m",
+                free_approach_m,
+                "a finite value",
+            ));
+        }
+        if !(compliance_m_per_n.is_finite() && compliance_m_per_n >= 0.0) {
+            return Err(ContactError::invalid(
+                "compliance_m_per_n",
+                compliance_m_per_n,
+                "a finite compliance >= 0",
+            ));
+        }
+        let estimate = if estimate_m.is_finite() {
+            estimate_m.min(free_approach_m)
+        } else {
+            free_approach_m
+        };
+        self.solve(
+            h,
+            Load::Compliant {
+                free_approach_m,
+                compliance_m_per_n,
+            },
+            estimate,
+        )
     }
 
     /// Force-prescribed solve: the approach in the frame of h that carries `force_n` (> 0).
@@ -229,7 +270,12 @@ impl NonHertzSolver {
                 "a finite force > 0",
             ));
         }
-        self.solve(h, Load::Force(force_n))
+        // Cold: start just above the minimum; the box grows with the solved approach.
+        let estimate = self
+            .warm
+            .as_ref()
+            .map_or(f64::NEG_INFINITY, |w| w.approach_m);
+        self.solve(h, Load::Force(force_n), estimate)
     }
 
     /// Tangent contact stiffness dF/d delta in N/m of the last solution, with its loaded
@@ -264,17 +310,15 @@ impl NonHertzSolver {
         Ok(self.dx_m * self.dy_m * x.iter().sum::<f64>())
     }
 
+    /// Solve for `load`, the first PCA fitted to the approach `estimate_m`.
     fn solve(
         &mut self,
         h: &dyn ProfileDifference,
         load: Load,
+        estimate_m: f64,
     ) -> Result<ContactSolution, ContactError> {
         let warm = self.warm.take();
-        let mut estimate = match load {
-            Load::Approach(d) => d,
-            // Cold: start just above the minimum; the box grows with the solved approach.
-            Load::Force(_) => warm.as_ref().map_or(f64::NEG_INFINITY, |w| w.approach_m),
-        };
+        let mut estimate = estimate_m;
         let mut start = warm.as_ref().map(|w| w.pca);
         let mut pressure_prev = warm;
         let mut iterations = 0;
@@ -283,11 +327,19 @@ impl NonHertzSolver {
             let pca = match self.fit_box(h, start, estimate)? {
                 Some(b) => b,
                 None => {
-                    if let (Load::Approach(_), Some(_)) = (load, start) {
-                        // Nothing in the warm box: look again from scratch.
-                        match self.fit_box(h, None, estimate)? {
+                    if let Load::Approach(d)
+                    | Load::Compliant {
+                        free_approach_m: d, ..
+                    } = load
+                    {
+                        // Nothing in the warm box, or at an estimate below the free approach:
+                        // look again from scratch at the largest possible approach.
+                        if start.is_none() && estimate >= d {
+                            return Ok(self.no_contact(load, d));
+                        }
+                        match self.fit_box(h, None, d)? {
                             Some(b) => b,
-                            None => return Ok(self.no_contact(load, estimate)),
+                            None => return Ok(self.no_contact(load, d)),
                         }
                     } else if let Load::Force(_) = load {
                         // Force: the estimate is below min h; take a box at the minimum.
@@ -355,7 +407,7 @@ impl NonHertzSolver {
             if boundary_loaded || boundary_penetrates {
                 // Enlarge for the solved approach (a little beyond it for a force).
                 estimate = match load {
-                    Load::Approach(d) => d,
+                    Load::Approach(_) | Load::Compliant { .. } => outcome.approach_m,
                     Load::Force(_) => {
                         let h_min = self.h.iter().copied().fold(f64::INFINITY, f64::min);
                         outcome.approach_m + 0.1 * (outcome.approach_m - h_min).max(0.0)
@@ -660,6 +712,9 @@ impl NonHertzSolver {
         self.warm = None;
         let approach_m = match load {
             Load::Approach(d) => d,
+            Load::Compliant {
+                free_approach_m, ..
+            } => free_approach_m,
             Load::Force(_) => approach_m,
         };
         ContactSolution {

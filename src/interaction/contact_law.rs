@@ -2,7 +2,7 @@
 //! the wheel's current rotation.
 
 use super::InteractionError;
-use super::coupling::LawPoint;
+use super::coupling::{Closure, LawPoint, close_step};
 
 /// Size of the contact patch of the last evaluation (non-Hertz model).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -29,6 +29,27 @@ pub trait ContactLaw {
     /// Patch of the last evaluation, when the law resolves one.
     fn patch(&self) -> Option<PatchSize> {
         None
+    }
+    /// Close a time step: the force F >= 0 with F = f(delta_pred - c F), delta_pred the
+    /// approach without a new force and c the wheel/track compliance over the step
+    /// ([`super::coupling`]). `guess_n` starts the iteration and `tolerance_n` is the accepted
+    /// change in force. By default the scalar iteration [`close_step`] on
+    /// [`ContactLaw::evaluate`]; a law that can solve the coupled problem directly overrides
+    /// it.
+    fn close(
+        &mut self,
+        delta_pred_m: f64,
+        compliance_m_per_n: f64,
+        guess_n: f64,
+        tolerance_n: f64,
+    ) -> Result<Closure, InteractionError> {
+        close_step(
+            delta_pred_m,
+            compliance_m_per_n,
+            guess_n,
+            tolerance_n,
+            |d| self.evaluate(d),
+        )
     }
 }
 

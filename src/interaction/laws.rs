@@ -4,12 +4,16 @@
 //!   r_eq the Hertz input of the geometry (running line, optionally curvature-processed and
 //!   mattress-filtered; negative over a flat).
 //! - [`NonHertzLaw`] (paper eqs. 11–13, Fig. 3): at every evaluation the influence-coefficient
-//!   solver on the profile difference h(x, y) of the wheel at its current rotation.
+//!   solver on the profile difference h(x, y) of the wheel at its current rotation. A time
+//!   step is closed by one solve with the wheel/track compliance in series
+//!   ([`crate::contact::Load::Compliant`]).
 
 use super::InteractionError;
 use super::contact_law::{ContactLaw, PatchSize};
-use super::coupling::LawPoint;
-use crate::contact::{ContactError, HertzContact, NonHertzSolver, ProfileDifference};
+use super::coupling::{Closure, LawPoint};
+use crate::contact::{
+    ContactError, ContactSolution, HertzContact, NonHertzSolver, ProfileDifference,
+};
 use crate::geometry::{ContactGeometry, RotatedWheel, RoughnessLine};
 use std::cell::RefCell;
 
@@ -150,6 +154,56 @@ impl ContactLaw for NonHertzLaw<'_> {
             Ok(sol) => sol,
             Err(e) => return Err(self.error(e)),
         };
+        self.record_patch(&sol);
+        Ok(LawPoint {
+            force_n: sol.force_n,
+            stiffness_n_per_m: self.hertz.stiffness_n_per_m(sol.force_n),
+        })
+    }
+
+    /// One contact solve with the wheel/track compliance in series ([`Load::Compliant`]):
+    /// the coupled step F = f(delta_pred - c F) exactly, to the solver's tolerance, instead
+    /// of two or three solves of the scalar iteration. The guess only sizes the first PCA.
+    fn close(
+        &mut self,
+        delta_pred_m: f64,
+        compliance_m_per_n: f64,
+        guess_n: f64,
+        _tolerance_n: f64,
+    ) -> Result<Closure, InteractionError> {
+        let sol = match self.solver.solve_compliant(
+            &self.rotated,
+            delta_pred_m,
+            compliance_m_per_n,
+            delta_pred_m - compliance_m_per_n * guess_n,
+        ) {
+            Ok(sol) => sol,
+            Err(e) => return Err(self.error(e)),
+        };
+        if std::env::var("DBG").is_ok() {
+            eprintln!(
+                "DBG {} {} {} {}",
+                sol.iterations,
+                sol.force_n,
+                sol.elements,
+                (sol.area_m2 / 0.25e-6).round()
+            );
+        }
+        self.record_patch(&sol);
+        Ok(Closure {
+            force_n: sol.force_n,
+            approach_m: sol.approach_m,
+            evaluations: 1,
+        })
+    }
+
+    fn patch(&self) -> Option<PatchSize> {
+        Some(self.patch)
+    }
+}
+
+impl NonHertzLaw<'_> {
+    fn record_patch(&mut self, sol: &ContactSolution) {
         self.patch = if sol.force_n > 0.0 {
             PatchSize {
                 area_m2: sol.area_m2,
@@ -159,13 +213,5 @@ impl ContactLaw for NonHertzLaw<'_> {
         } else {
             PatchSize::default()
         };
-        Ok(LawPoint {
-            force_n: sol.force_n,
-            stiffness_n_per_m: self.hertz.stiffness_n_per_m(sol.force_n),
-        })
-    }
-
-    fn patch(&self) -> Option<PatchSize> {
-        Some(self.patch)
     }
 }

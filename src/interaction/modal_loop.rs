@@ -8,11 +8,10 @@
 //! every mode is advanced exactly by [`StepCoefficients`]. The rail deflection under the wheel
 //! adds the static flexibility of what the mode set does not hold (dropped modes and the
 //! in-element "bubble" deflection) times F. The contact force closes each step implicitly
-//! ([`close_step`]).
+//! ([`ContactLaw::close`]).
 
 use super::InteractionError;
 use super::contact_law::{ContactLaw, PatchSize, approach_for_force};
-use super::coupling::close_step;
 use super::exponential::StepCoefficients;
 use super::layout::RunLayout;
 use super::wheel::{Wheel, WheelState};
@@ -202,12 +201,11 @@ pub fn simulate(
         }
         let (wheel_pred, wheel_compliance) = wheel.predict(&ws, force, h);
         law.set_wheel_arc(layout.contact_arc_m(x1))?;
-        let closure = close_step(
+        let closure = law.close(
             wheel_pred - rail_pred,
             compliance + wheel_compliance,
             super::coupling::extrapolated_guess(previous_force, force),
             tolerance_n,
-            |d| law.evaluate(d),
         )?;
         hist.law_evaluations += closure.evaluations;
         let f1 = closure.force_n;

@@ -12,7 +12,6 @@
 
 use super::InteractionError;
 use super::contact_law::{ContactLaw, approach_for_force};
-use super::coupling::close_step;
 use super::layout::RunLayout;
 use super::modal_loop::History;
 use super::wheel::Wheel;
@@ -122,12 +121,11 @@ pub fn simulate(
         let wheel_pred = uw + h * vw + 0.25 * h * h * (aw + f0 / wheel.mass_kg);
         let wheel_compliance = 0.25 * h * h / wheel.mass_kg;
         law.set_wheel_arc(layout.contact_arc_m(x1))?;
-        let closure = close_step(
+        let closure = law.close(
             wheel_pred - rail_pred,
             compliance + wheel_compliance,
             super::coupling::extrapolated_guess(previous_force, force),
             super::coupling::TOLERANCE_PER_STATIC_LOAD * f0,
-            |d| law.evaluate(d),
         )?;
         hist.law_evaluations += closure.evaluations;
         let f1 = closure.force_n;
