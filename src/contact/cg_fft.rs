@@ -189,12 +189,16 @@ impl FftInfluence {
 
     /// u += A e_k * dp: the displacement of a pressure change dp (Pa) on element k alone.
     pub fn add_column(&self, k: usize, dp: f64, u: &mut [f64]) {
-        let (kx, ky) = ((k % self.nx) as isize, (k / self.nx) as isize);
-        for iy in 0..self.ny {
-            let dj = iy as isize - ky;
-            let row = &mut u[iy * self.nx..(iy + 1) * self.nx];
-            for (ix, ui) in row.iter_mut().enumerate() {
-                *ui += self.table.coefficient(ix as isize - kx, dj) * dp;
+        let (kx, ky) = (k % self.nx, k / self.nx);
+        for (iy, row) in u.chunks_exact_mut(self.nx).enumerate() {
+            let coeffs = self.table.row(iy.abs_diff(ky));
+            // Columns ix >= kx take K(ix - kx), columns ix < kx take K(kx - ix).
+            let (left, right) = row.split_at_mut(kx);
+            for (ui, &c) in right.iter_mut().zip(coeffs) {
+                *ui += c * dp;
+            }
+            for (ui, &c) in left.iter_mut().zip(coeffs[1..=kx].iter().rev()) {
+                *ui += c * dp;
             }
         }
     }
@@ -459,14 +463,16 @@ pub fn solve_cg(
             u_valid = true;
             since_refresh = 0;
         }
-        let mut n_c = 0usize;
-        let mut mean = 0.0;
-        for i in 0..n {
-            g[i] = u[i] + h[i];
-            if pressure[i] > 0.0 {
-                n_c += 1;
-                mean += g[i];
-            }
+        // Gap before the approach, loaded count, their gap sum and the pressure sum (the
+        // loops are written branch-free over zipped slices so that they vectorise).
+        let (mut n_c, mut mean, mut p_sum) = (0usize, 0.0, 0.0);
+        for ((gi, (&ui, &hi)), &pi) in g.iter_mut().zip(u.iter().zip(h)).zip(pressure.iter()) {
+            let v = ui + hi;
+            *gi = v;
+            let on = pi > 0.0;
+            n_c += usize::from(on);
+            mean += if on { v } else { 0.0 };
+            p_sum += pi;
         }
         if n_c == 0 {
             // A projected step can empty a patch of a few elements (a wheel barely touching,
@@ -491,19 +497,23 @@ pub fn solve_cg(
         }
         mean /= n_c as f64;
         let delta = match line {
-            Some((delta0, kappa)) => delta0 - kappa * pressure.iter().sum::<f64>(),
+            Some((delta0, kappa)) => delta0 - kappa * p_sum,
             None => mean,
         };
-        g.iter_mut().for_each(|gi| *gi -= delta);
         let scale = (delta - h_min).max(f64::MIN_POSITIVE);
+        let limit = -settings.tolerance * scale;
+        // Gap g = u + h - delta; its loaded part (the CG residual) and whether an unloaded
+        // element penetrates beyond the tolerance.
         let mut big_g = 0.0;
-        let mut violation = false;
-        for i in 0..n {
-            if pressure[i] > 0.0 {
-                big_g += g[i] * g[i];
-            } else if g[i] < -settings.tolerance * scale {
-                violation = true;
-            }
+        let mut violations = 0usize;
+        for ((gi, mi), &pi) in g.iter_mut().zip(masked.iter_mut()).zip(pressure.iter()) {
+            let v = *gi - delta;
+            *gi = v;
+            let on = pi > 0.0;
+            let m = if on { v } else { 0.0 };
+            *mi = m;
+            big_g += m * m;
+            violations += usize::from(!on && v < limit);
         }
         if !big_g.is_finite() {
             return Err(ContactError::Numerical(format!(
@@ -511,7 +521,7 @@ pub fn solve_cg(
             )));
         }
         let residual = (big_g / n_c as f64).sqrt() / scale;
-        if residual <= settings.tolerance && !violation {
+        if residual <= settings.tolerance && violations == 0 {
             return Ok(GridOutcome {
                 approach_m: delta,
                 iterations,
@@ -527,26 +537,22 @@ pub fn solve_cg(
         }
         iterations += 1;
         // Preconditioned direction z = P_C C^-1 P_C g (C: circulant approximation of A).
-        for i in 0..n {
-            masked[i] = if pressure[i] > 0.0 { g[i] } else { 0.0 };
-        }
         op.apply_inverse(masked, z);
         if target_sum.is_some() {
             // Keep the total force: the direction sums to zero over the loaded set (as g).
-            let z_mean = (0..n)
-                .filter(|&i| pressure[i] > 0.0)
-                .map(|i| z[i])
+            let z_mean = z
+                .iter()
+                .zip(pressure.iter())
+                .map(|(&zi, &pi)| if pi > 0.0 { zi } else { 0.0 })
                 .sum::<f64>()
                 / n_c as f64;
             z.iter_mut().for_each(|zi| *zi -= z_mean);
         }
         let mut gz = 0.0;
-        for i in 0..n {
-            if pressure[i] > 0.0 {
-                gz += g[i] * z[i];
-            } else {
-                z[i] = 0.0;
-            }
+        for ((zi, &mi), &pi) in z.iter_mut().zip(masked.iter()).zip(pressure.iter()) {
+            let v = if pi > 0.0 { *zi } else { 0.0 };
+            *zi = v;
+            gz += mi * v;
         }
         if !(gz > 0.0 && gz.is_finite()) {
             return Err(ContactError::Numerical(format!(
@@ -554,31 +560,27 @@ pub fn solve_cg(
             )));
         }
         let beta = if restart { 0.0 } else { gz / g_old };
-        for i in 0..n {
-            t[i] = if pressure[i] > 0.0 {
-                z[i] + beta * t[i]
-            } else {
-                0.0
-            };
+        // z is zero off the loaded set, and so is t after this update.
+        for (ti, (&zi, &pi)) in t.iter_mut().zip(z.iter().zip(pressure.iter())) {
+            *ti = if pi > 0.0 { zi + beta * *ti } else { 0.0 };
         }
         g_old = gz;
         op.apply(t, r);
         let r_mean = if target_sum.is_some() {
-            (0..n)
-                .filter(|&i| pressure[i] > 0.0)
-                .map(|i| r[i])
+            r.iter()
+                .zip(pressure.iter())
+                .map(|(&ri, &pi)| if pi > 0.0 { ri } else { 0.0 })
                 .sum::<f64>()
                 / n_c as f64
         } else {
             0.0
         };
+        // t vanishes off the loaded set: these sums run over it.
         let (mut num, mut den, mut t_sum) = (0.0, 0.0, 0.0);
-        for i in 0..n {
-            if pressure[i] > 0.0 {
-                num += g[i] * t[i];
-                den += (r[i] - r_mean) * t[i];
-                t_sum += t[i];
-            }
+        for ((&mi, &ti), &ri) in masked.iter().zip(t.iter()).zip(r.iter()) {
+            num += mi * ti;
+            den += (ri - r_mean) * ti;
+            t_sum += ti;
         }
         // The series spring's part of t'(A + kappa 1 1')t.
         if let Some((_, kappa)) = line {
@@ -593,8 +595,9 @@ pub fn solve_cg(
         restart = false;
         changed.clear();
         for i in 0..n {
-            if pressure[i] > 0.0 {
-                let stepped = pressure[i] - tau * t[i];
+            let pi = pressure[i];
+            if pi > 0.0 {
+                let stepped = pi - tau * t[i];
                 if stepped < 0.0 {
                     changed.push((i, -stepped));
                     pressure[i] = 0.0;
@@ -611,7 +614,7 @@ pub fn solve_cg(
         if changed.len() > MAX_COLUMN_UPDATES || since_refresh >= REFRESH {
             u_valid = false;
         } else {
-            for (ui, ri) in u.iter_mut().zip(r.iter()) {
+            for (ui, &ri) in u.iter_mut().zip(r.iter()) {
                 *ui -= tau * ri;
             }
             for &(k, dp) in &changed {

@@ -76,6 +76,11 @@ impl InfluenceTable {
     pub fn coefficient(&self, di: isize, dj: isize) -> f64 {
         self.values_m_per_pa[dj.unsigned_abs() * self.nx + di.unsigned_abs()]
     }
+
+    /// The coefficients K(di, dj) for di = 0..nx at the row offset |dj| < ny.
+    pub fn row(&self, dj: usize) -> &[f64] {
+        &self.values_m_per_pa[dj * self.nx..(dj + 1) * self.nx]
+    }
 }
 
 #[cfg(test)]

@@ -60,8 +60,9 @@ pub struct Closure {
 
 /// Accepted change in the contact force when closing a step, relative to the static load:
 /// 1e-5 F0 (0.33 N for 33 kN) is far below any physical resolution (the time-step error of
-/// the default step is ~100 N at the impact peak) and above the noise of an iterative contact
-/// solve at its default relative tolerance 1e-6 (~0.1 N at the peak).
+/// the default step is ~20 N at the impact peak). The Hertz law is closed by this iteration;
+/// the non-Hertz law closes a step with one solve in series with the compliance instead
+/// (its accuracy is the contact solver's tolerance).
 pub const TOLERANCE_PER_STATIC_LOAD: f64 = 1e-5;
 
 /// Start of the coupling iteration: the force extrapolated linearly from the last two steps

@@ -180,15 +180,6 @@ impl ContactLaw for NonHertzLaw<'_> {
             Ok(sol) => sol,
             Err(e) => return Err(self.error(e)),
         };
-        if std::env::var("DBG").is_ok() {
-            eprintln!(
-                "DBG {} {} {} {}",
-                sol.iterations,
-                sol.force_n,
-                sol.elements,
-                (sol.area_m2 / 0.25e-6).round()
-            );
-        }
         self.record_patch(&sol);
         Ok(Closure {
             force_n: sol.force_n,

@@ -42,7 +42,9 @@ pub struct NonHertzConfig {
     pub element_width_m: f64,
     /// Which solver.
     pub solver: NonHertzSolverKind,
-    /// Relative convergence tolerance of the solver (dimensionless).
+    /// Relative convergence tolerance of the solver (dimensionless). The default 1e-5 moves
+    /// the default run's non-Hertz force by at most 1.9 N (1.3e-5 of the peak) and its bands
+    /// by < 0.001 dB against 1e-6, ten times less than halving the time step.
     pub tolerance: f64,
     /// Iteration limit; reaching it is an error, never a silent result.
     pub max_iterations: usize,
@@ -59,7 +61,7 @@ impl Default for NonHertzConfig {
             element_length_m: 0.5e-3,
             element_width_m: 0.5e-3,
             solver: NonHertzSolverKind::Cg,
-            tolerance: 1e-6,
+            tolerance: 1e-5,
             max_iterations: 1000,
             search_half_length_m: 0.04,
             search_half_width_m: 0.015,
