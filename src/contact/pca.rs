@@ -66,7 +66,10 @@ impl LatticeBox {
 /// The previous solve's PCA and pressure (the warm start).
 #[derive(Debug, Clone)]
 struct WarmState {
+    /// The box solved on (inside the region).
     pca: LatticeBox,
+    /// The interpenetration region (the box of step 2 in the module documentation).
+    region: LatticeBox,
     pressure: Vec<f64>,
     approach_m: f64,
     /// h on the PCA.
@@ -85,11 +88,14 @@ struct EarlierSolution {
 }
 
 /// Number of FFT operators kept (one per PCA size).
-const OPERATOR_CACHE: usize = 24;
+const OPERATOR_CACHE: usize = 48;
 /// Margin of elements kept around the interpenetration region.
 const MARGIN: i64 = 2;
 /// Enlargement rounds before giving up.
 const MAX_ROUNDS: usize = 60;
+/// A warm solve keeps the previous solve box while it is at most this many times the size a
+/// fresh choice would have.
+const KEEP_RATIO: f64 = 1.5;
 
 /// Non-Hertzian contact solver (paper section 4): influence coefficients on an adaptive PCA,
 /// active-set or CG-FFT solver, warm-started from its previous solution.
@@ -104,7 +110,10 @@ pub struct NonHertzSolver {
     keep_pressure: bool,
     warm: Option<WarmState>,
     operators: HashMap<(usize, usize), FftInfluence>,
+    /// h on the box solved on.
     h: Vec<f64>,
+    /// h on the interpenetration region.
+    h_region: Vec<f64>,
     xs: Vec<f64>,
     ys: Vec<f64>,
     workspace: CgWorkspace,
@@ -151,6 +160,7 @@ impl NonHertzSolver {
             warm: None,
             operators: HashMap::new(),
             h: Vec::new(),
+            h_region: Vec::new(),
             xs: Vec::new(),
             ys: Vec::new(),
             workspace: CgWorkspace::new(),
@@ -292,25 +302,18 @@ impl NonHertzSolver {
         if !mask.iter().any(|&m| m) {
             return Ok(0.0);
         }
-        let key = (nx, ny);
-        if !self.operators.contains_key(&key) {
-            if self.operators.len() >= OPERATOR_CACHE {
-                self.operators.clear();
-            }
-            let table = InfluenceTable::new(nx, ny, self.dx_m, self.dy_m, self.contact_modulus_pa);
-            self.operators.insert(key, FftInfluence::new(&table));
-        }
-        let op = self
-            .operators
-            .get_mut(&key)
-            .ok_or_else(|| ContactError::Numerical("FFT operator cache".to_string()))?;
+        let op = cached_operator(
+            &mut self.operators,
+            (nx, ny),
+            (self.dx_m, self.dy_m, self.contact_modulus_pa),
+        );
         let ones = vec![1.0; nx * ny];
         let mut x = vec![0.0; nx * ny];
         solve_masked(op, &mask, &ones, &mut x, self.settings)?;
         Ok(self.dx_m * self.dy_m * x.iter().sum::<f64>())
     }
 
-    /// Solve for `load`, the first PCA fitted to the approach `estimate_m`.
+    /// Solve for `load`, the first region fitted to the approach `estimate_m`.
     fn solve(
         &mut self,
         h: &dyn ProfileDifference,
@@ -319,12 +322,13 @@ impl NonHertzSolver {
     ) -> Result<ContactSolution, ContactError> {
         let warm = self.warm.take();
         let mut estimate = estimate_m;
-        let mut start = warm.as_ref().map(|w| w.pca);
+        let mut start = warm.as_ref().map(|w| w.region);
         let mut pressure_prev = warm;
         let mut iterations = 0;
         let mut earlier = None;
-        for round in 0..MAX_ROUNDS {
-            let pca = match self.fit_box(h, start, estimate)? {
+        let mut first_solve = true;
+        for _ in 0..MAX_ROUNDS {
+            let region = match self.fit_box(h, start, estimate)? {
                 Some(b) => b,
                 None => {
                     if let Load::Approach(d)
@@ -356,64 +360,95 @@ impl NonHertzSolver {
                     }
                 }
             };
-            let mut pressure = vec![0.0; pca.elements()];
-            if let Some(w) = &pressure_prev {
-                map_pressure(&w.pca, &w.pressure, &pca, &mut pressure);
-                let same_grid = w.pca == pca && w.h == self.h;
-                // Same box and same h (a second solve within a time step): A p is known.
-                if let Some(u) = &w.displacement
-                    && same_grid
-                {
-                    self.workspace.set_start_displacement(u);
-                }
-                if round == 0 {
-                    if same_grid {
-                        earlier = w.earlier.clone();
-                    } else {
-                        // A new h (the next time step): start from the linear extrapolation
-                        // 2 p_n - p_(n-1) of the last two h's solutions on the same box
-                        // (second order in the time step instead of first), clipped at 0.
-                        if let Some(e) = &w.earlier
-                            && e.pca == pca
-                            && w.pca == pca
-                        {
-                            for ((p, &pn), &pe) in
-                                pressure.iter_mut().zip(&w.pressure).zip(&e.pressure)
-                            {
-                                *p = (2.0 * pn - pe).max(0.0);
+            // fit_box leaves h sampled on the region.
+            std::mem::swap(&mut self.h, &mut self.h_region);
+            let mut pca = match (&pressure_prev, self.kind) {
+                (Some(w), NonHertzSolverKind::Cg) => solve_box(&region, w),
+                _ => region,
+            };
+            let (state, approach_m) = loop {
+                self.h.resize(pca.elements(), 0.0);
+                map_pressure(&region, &self.h_region, &pca, &mut self.h);
+                let mut pressure = vec![0.0; pca.elements()];
+                if let Some(w) = &pressure_prev {
+                    map_pressure(&w.pca, &w.pressure, &pca, &mut pressure);
+                    let same_grid = w.pca == pca && w.h == self.h;
+                    // Same box and same h (a second solve within a time step): A p is known.
+                    if let Some(u) = &w.displacement
+                        && same_grid
+                    {
+                        self.workspace.set_start_displacement(u);
+                    }
+                    if first_solve {
+                        if same_grid {
+                            earlier = w.earlier.clone();
+                        } else {
+                            // A new h (the next time step): start from the linear
+                            // extrapolation 2 p_n - p_(n-1) of the last two h's solutions
+                            // (second order in the time step instead of first), clipped at 0.
+                            if let Some(e) = &w.earlier {
+                                let mut pe = vec![0.0; pca.elements()];
+                                map_pressure(&e.pca, &e.pressure, &pca, &mut pe);
+                                for (p, &pe) in pressure.iter_mut().zip(&pe) {
+                                    *p = (2.0 * *p - pe).max(0.0);
+                                }
                             }
+                            earlier = Some(EarlierSolution {
+                                pca: w.pca,
+                                pressure: w.pressure.clone(),
+                            });
                         }
-                        earlier = Some(EarlierSolution {
-                            pca: w.pca,
-                            pressure: w.pressure.clone(),
-                        });
                     }
                 }
-            }
-            // fit_box leaves h sampled on the returned box.
-            let outcome = self.solve_grid(&pca, load, &mut pressure)?;
-            iterations += outcome.iterations;
-            let boundary_loaded = boundary_any(&pca, |k| pressure[k] > 0.0);
-            let boundary_penetrates = boundary_any(&pca, |k| self.h[k] < outcome.approach_m);
-            let state = WarmState {
-                pca,
-                pressure,
-                approach_m: outcome.approach_m,
-                h: self.h.clone(),
-                displacement: (self.kind == NonHertzSolverKind::Cg)
-                    .then(|| self.workspace.displacement_m().to_vec()),
-                earlier: earlier.clone(),
+                first_solve = false;
+                let outcome = self.solve_grid(&pca, load, &mut pressure)?;
+                iterations += outcome.iterations;
+                let state = WarmState {
+                    pca,
+                    region,
+                    pressure,
+                    approach_m: outcome.approach_m,
+                    h: self.h.clone(),
+                    displacement: (self.kind == NonHertzSolverKind::Cg)
+                        .then(|| self.workspace.displacement_m().to_vec()),
+                    earlier: earlier.clone(),
+                };
+                if pca != region {
+                    // A solve on a box smaller than the region is exact only if its pressure
+                    // vanishes on the box's boundary and no element of the region outside it
+                    // has a negative gap (checked with one FFT product on the region).
+                    let wanted = if boundary_any(&pca, |k| state.pressure[k] > 0.0) {
+                        Some(grow_all(&pca))
+                    } else {
+                        self.outside_violations(&region, &state)?
+                    };
+                    if let Some(b) = wanted {
+                        let next = fit_inside(round_box(b), &region);
+                        pca = if contains(&next, &pca) && next != pca {
+                            next
+                        } else {
+                            region
+                        };
+                        pressure_prev = Some(state);
+                        continue;
+                    }
+                }
+                break (state, outcome.approach_m);
             };
+            let mut on_region = vec![0.0; region.elements()];
+            map_pressure(&state.pca, &state.pressure, &region, &mut on_region);
+            let boundary_loaded = boundary_any(&region, |k| on_region[k] > 0.0);
+            let boundary_penetrates = boundary_any(&region, |k| self.h_region[k] < approach_m);
             if boundary_loaded || boundary_penetrates {
                 // Enlarge for the solved approach (a little beyond it for a force).
                 estimate = match load {
-                    Load::Approach(_) | Load::Compliant { .. } => outcome.approach_m,
+                    Load::Approach(_) | Load::Compliant { .. } => approach_m,
                     Load::Force(_) => {
-                        let h_min = self.h.iter().copied().fold(f64::INFINITY, f64::min);
-                        outcome.approach_m + 0.1 * (outcome.approach_m - h_min).max(0.0)
+                        let h_min = self.h_region.iter().copied().fold(f64::INFINITY, f64::min);
+                        approach_m + 0.1 * (approach_m - h_min).max(0.0)
                     }
                 };
-                start = Some(grow_all(&pca));
+                start = Some(grow_all(&region));
                 pressure_prev = Some(state);
                 continue;
             }
@@ -426,6 +461,50 @@ impl NonHertzSolver {
         )))
     }
 
+    /// The bounding box (plus the margin) of the elements of the region outside the solved
+    /// box whose gap h + A p - delta is below -tolerance x (delta - min h), with the box
+    /// itself; `None` when there are none. A p on the region by one FFT product.
+    fn outside_violations(
+        &mut self,
+        region: &LatticeBox,
+        state: &WarmState,
+    ) -> Result<Option<LatticeBox>, ContactError> {
+        let mut p = vec![0.0; region.elements()];
+        map_pressure(&state.pca, &state.pressure, region, &mut p);
+        let mut u = vec![0.0; region.elements()];
+        let op = cached_operator(
+            &mut self.operators,
+            (region.nx, region.ny),
+            (self.dx_m, self.dy_m, self.contact_modulus_pa),
+        );
+        op.apply(&p, &mut u);
+        let delta = state.approach_m;
+        let h_min = self.h_region.iter().copied().fold(f64::INFINITY, f64::min);
+        let limit = -self.settings.tolerance * (delta - h_min).max(f64::MIN_POSITIVE);
+        let (mut lo, mut hi) = ((state.pca.i0, state.pca.j0), (state.pca.i0, state.pca.j0));
+        hi.0 += state.pca.nx as i64 - 1;
+        hi.1 += state.pca.ny as i64 - 1;
+        let mut found = false;
+        for j in 0..region.ny {
+            for i in 0..region.nx {
+                let k = j * region.nx + i;
+                let (li, lj) = (region.i0 + i as i64, region.j0 + j as i64);
+                if self.h_region[k] + u[k] - delta < limit && !contains_point(&state.pca, li, lj)
+                {
+                    found = true;
+                    lo = (lo.0.min(li - MARGIN), lo.1.min(lj - MARGIN));
+                    hi = (hi.0.max(li + MARGIN), hi.1.max(lj + MARGIN));
+                }
+            }
+        }
+        Ok(found.then_some(LatticeBox {
+            i0: lo.0,
+            j0: lo.1,
+            nx: (hi.0 - lo.0 + 1) as usize,
+            ny: (hi.1 - lo.1 + 1) as usize,
+        }))
+    }
+
     /// Solve on the box whose h is in `self.h`.
     fn solve_grid(
         &mut self,
@@ -434,7 +513,6 @@ impl NonHertzSolver {
         pressure: &mut [f64],
     ) -> Result<GridOutcome, ContactError> {
         let area = self.dx_m * self.dy_m;
-        let key = (pca.nx, pca.ny);
         match self.kind {
             NonHertzSolverKind::ActiveSet => {
                 let table = InfluenceTable::new(
@@ -454,23 +532,11 @@ impl NonHertzSolver {
                 )
             }
             NonHertzSolverKind::Cg => {
-                if !self.operators.contains_key(&key) {
-                    if self.operators.len() >= OPERATOR_CACHE {
-                        self.operators.clear();
-                    }
-                    let table = InfluenceTable::new(
-                        pca.nx,
-                        pca.ny,
-                        self.dx_m,
-                        self.dy_m,
-                        self.contact_modulus_pa,
-                    );
-                    self.operators.insert(key, FftInfluence::new(&table));
-                }
-                let op = self
-                    .operators
-                    .get_mut(&key)
-                    .ok_or_else(|| ContactError::Numerical("FFT operator cache".to_string()))?;
+                let op = cached_operator(
+                    &mut self.operators,
+                    (pca.nx, pca.ny),
+                    (self.dx_m, self.dy_m, self.contact_modulus_pa),
+                );
                 solve_cg(
                     op,
                     &self.h,
@@ -853,5 +919,95 @@ fn map_pressure(from: &LatticeBox, p_from: &[f64], to: &LatticeBox, p_to: &mut [
             p_to[((j - to.j0) as usize) * to.nx + (i - to.i0) as usize] =
                 p_from[((j - from.j0) as usize) * from.nx + (i - from.i0) as usize];
         }
+    }
+}
+
+/// The FFT operator for an nx × ny grid of elements (dx, dy, contact modulus), built once
+/// per size and kept (the cache is emptied when it holds [`OPERATOR_CACHE`] sizes).
+fn cached_operator(
+    operators: &mut HashMap<(usize, usize), FftInfluence>,
+    size: (usize, usize),
+    element: (f64, f64, f64),
+) -> &mut FftInfluence {
+    if operators.len() >= OPERATOR_CACHE && !operators.contains_key(&size) {
+        operators.clear();
+    }
+    operators.entry(size).or_insert_with(|| {
+        let (dx, dy, modulus) = element;
+        FftInfluence::new(&InfluenceTable::new(size.0, size.1, dx, dy, modulus))
+    })
+}
+
+/// Whether box `outer` contains box `inner`.
+fn contains(outer: &LatticeBox, inner: &LatticeBox) -> bool {
+    inner.i0 >= outer.i0
+        && inner.j0 >= outer.j0
+        && inner.i0 + inner.nx as i64 <= outer.i0 + outer.nx as i64
+        && inner.j0 + inner.ny as i64 <= outer.j0 + outer.ny as i64
+}
+
+/// Whether lattice point (i, j) lies in the box.
+fn contains_point(b: &LatticeBox, i: i64, j: i64) -> bool {
+    i >= b.i0 && j >= b.j0 && i < b.i0 + b.nx as i64 && j < b.j0 + b.ny as i64
+}
+
+/// Box `b` moved and cut to lie inside `region` (sizes at most the region's, which keeps
+/// them smooth when both are).
+fn fit_inside(b: LatticeBox, region: &LatticeBox) -> LatticeBox {
+    let (nx, ny) = (b.nx.min(region.nx), b.ny.min(region.ny));
+    LatticeBox {
+        i0: b.i0.clamp(region.i0, region.i0 + (region.nx - nx) as i64),
+        j0: b.j0.clamp(region.j0, region.j0 + (region.ny - ny) as i64),
+        nx,
+        ny,
+    }
+}
+
+/// Bounding box of the loaded elements (p > 0) of a field on box `b`; `None` if none.
+fn loaded_box(b: &LatticeBox, pressure: &[f64]) -> Option<LatticeBox> {
+    let (mut imin, mut imax, mut jmin, mut jmax) = (usize::MAX, 0, usize::MAX, 0);
+    for (k, _) in pressure.iter().enumerate().filter(|(_, p)| **p > 0.0) {
+        let (i, j) = (k % b.nx, k / b.nx);
+        imin = imin.min(i);
+        imax = imax.max(i);
+        jmin = jmin.min(j);
+        jmax = jmax.max(j);
+    }
+    (imin != usize::MAX).then(|| LatticeBox {
+        i0: b.i0 + imin as i64,
+        j0: b.j0 + jmin as i64,
+        nx: imax - imin + 1,
+        ny: jmax - jmin + 1,
+    })
+}
+
+/// The box widened by `m` elements on every side.
+fn widened(b: &LatticeBox, m: i64) -> LatticeBox {
+    LatticeBox {
+        i0: b.i0 - m,
+        j0: b.j0 - m,
+        nx: b.nx + 2 * m as usize,
+        ny: b.ny + 2 * m as usize,
+    }
+}
+
+/// The box a warm solve works on inside `region` (see the module documentation): the
+/// previous solve's box while it holds the previous loaded set with [`MARGIN`] / 2 elements
+/// to spare and is at most [`KEEP_RATIO`] times the size it would be chosen anew; else the
+/// loaded set's bounding box plus [`MARGIN`], rounded to smooth sizes inside the region; the
+/// region itself when that is nearly as large (or nothing was loaded).
+fn solve_box(region: &LatticeBox, w: &WarmState) -> LatticeBox {
+    let Some(loaded) = loaded_box(&w.pca, &w.pressure) else {
+        return *region;
+    };
+    let fresh = fit_inside(round_box(widened(&loaded, MARGIN)), region);
+    let keep = contains(region, &w.pca)
+        && contains(&w.pca, &widened(&loaded, MARGIN / 2))
+        && w.pca.elements() as f64 <= KEEP_RATIO * fresh.elements() as f64;
+    let b = if keep { w.pca } else { fresh };
+    if !contains(&b, &loaded) || b.elements() as f64 >= 0.8 * region.elements() as f64 {
+        *region
+    } else {
+        b
     }
 }
