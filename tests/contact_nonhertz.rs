@@ -455,3 +455,46 @@ fn compliant_solve_without_contact() {
     assert_eq!(sol.approach_m, -1e-6);
     assert!(s.solve_compliant(&quadratic, 1e-6, -1.0, 0.0).is_err());
 }
+
+/// A warm solve works on the previous loaded box plus a margin; an island of contact that
+/// appears outside it (a 40 um dip 7.5 mm from the centre of a 33 kN Hertz patch whose
+/// semi-axis is 5.25 mm: outside the loaded box plus its margin, +/-6.25 mm, inside the
+/// previous interpenetration region, +/-8 mm) must be found by the gap check on the
+/// region: the warm solve equals a cold one (1e-8: both converge to a 1e-10 residual) and its
+/// patch reaches the dip.
+#[test]
+fn warm_solve_finds_a_contact_island_outside_the_loaded_box() {
+    let delta = hertz().approach_m(33.0e3);
+    let dip = |x: f64, y: f64| {
+        let r2 = ((x - 7.5e-3).powi(2) + y * y) / (0.6e-3f64).powi(2);
+        quadratic(x, y) - 40e-6 * (-r2).exp()
+    };
+    let mut warm = solver(0.5e-3, 0.5e-3, NonHertzSolverKind::Cg);
+    let before = warm.solve_approach(&quadratic, delta).unwrap();
+    assert!(before.x_max_m < 6.0e-3, "{before:?}");
+    let with_dip = warm.solve_approach(&dip, delta).unwrap();
+    let mut cold = solver(0.5e-3, 0.5e-3, NonHertzSolverKind::Cg);
+    let reference = cold.solve_approach(&dip, delta).unwrap();
+    eprintln!(
+        "island: warm {:.3} N x {:.2}..{:.2} mm, cold {:.3} N, without the dip {:.3} N",
+        with_dip.force_n,
+        with_dip.x_min_m * 1e3,
+        with_dip.x_max_m * 1e3,
+        reference.force_n,
+        before.force_n
+    );
+    assert!(
+        with_dip.x_max_m > 7.0e-3,
+        "the island was missed: {with_dip:?}"
+    );
+    assert!(
+        rel(with_dip.force_n, reference.force_n) < 1e-8,
+        "{} vs {}",
+        with_dip.force_n,
+        reference.force_n
+    );
+    assert_eq!(
+        (with_dip.x_min_m, with_dip.x_max_m, with_dip.area_m2),
+        (reference.x_min_m, reference.x_max_m, reference.area_m2)
+    );
+}

@@ -187,6 +187,12 @@ impl FftInfluence {
         (self.px, self.py)
     }
 
+    /// The self-influence A_kk in m/Pa: the displacement at an element per unit pressure on
+    /// itself.
+    pub fn diagonal_m_per_pa(&self) -> f64 {
+        self.table.coefficient(0, 0)
+    }
+
     /// u += A e_k * dp: the displacement of a pressure change dp (Pa) on element k alone.
     pub fn add_column(&self, k: usize, dp: f64, u: &mut [f64]) {
         let (kx, ky) = (k % self.nx, k / self.nx);
@@ -536,6 +542,33 @@ pub fn solve_cg(
             });
         }
         iterations += 1;
+        if residual <= settings.tolerance && violations > 0 {
+            // The loaded set is balanced but unloaded elements penetrate (as when a patch of
+            // one element has closed its own gap exactly while its neighbours still
+            // interpenetrate, and the CG direction vanishes): admit each with the pressure
+            // that would close its gap alone, -g / A_kk, and restart the conjugacy.
+            let diagonal = op.diagonal_m_per_pa();
+            changed.clear();
+            for (i, (pi, &gi)) in pressure.iter_mut().zip(g.iter()).enumerate() {
+                if *pi <= 0.0 && gi < limit {
+                    *pi = -gi / diagonal;
+                    changed.push((i, *pi));
+                }
+            }
+            since_refresh += 1;
+            if changed.len() > MAX_COLUMN_UPDATES || since_refresh >= REFRESH {
+                u_valid = false;
+            } else {
+                for &(k, dp) in &changed {
+                    op.add_column(k, dp, u);
+                }
+            }
+            if let Some(s) = target_sum {
+                rescale_to_sum(pressure, u, s)?;
+            }
+            restart = true;
+            continue;
+        }
         // Preconditioned direction z = P_C C^-1 P_C g (C: circulant approximation of A).
         op.apply_inverse(masked, z);
         if target_sum.is_some() {
@@ -622,17 +655,24 @@ pub fn solve_cg(
             }
         }
         if let Some(s) = target_sum {
-            let sum: f64 = pressure.iter().sum();
-            if sum.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
-                return Err(ContactError::Numerical(
-                    "CG pressure vanished under a prescribed force".to_string(),
-                ));
-            }
-            let factor = s / sum;
-            pressure.iter_mut().for_each(|p| *p *= factor);
-            u.iter_mut().for_each(|ui| *ui *= factor);
+            rescale_to_sum(pressure, u, s)?;
         }
     }
+}
+
+/// Scale the pressure (and its displacement u = A p) to the element sum `target` (a
+/// prescribed force over the element area).
+fn rescale_to_sum(pressure: &mut [f64], u: &mut [f64], target: f64) -> Result<(), ContactError> {
+    let sum: f64 = pressure.iter().sum();
+    if sum.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
+        return Err(ContactError::Numerical(
+            "CG pressure vanished under a prescribed force".to_string(),
+        ));
+    }
+    let factor = target / sum;
+    pressure.iter_mut().for_each(|p| *p *= factor);
+    u.iter_mut().for_each(|ui| *ui *= factor);
+    Ok(())
 }
 
 /// Solve A_CC x = b on the elements where `mask` is true (x = 0 elsewhere) by plain

@@ -93,9 +93,6 @@ const OPERATOR_CACHE: usize = 48;
 const MARGIN: i64 = 2;
 /// Enlargement rounds before giving up.
 const MAX_ROUNDS: usize = 60;
-/// A warm solve keeps the previous solve box while it is at most this many times the size a
-/// fresh choice would have.
-const KEEP_RATIO: f64 = 1.5;
 
 /// Non-Hertzian contact solver (paper section 4): influence coefficients on an adaptive PCA,
 /// active-set or CG-FFT solver, warm-started from its previous solution.
@@ -489,8 +486,7 @@ impl NonHertzSolver {
             for i in 0..region.nx {
                 let k = j * region.nx + i;
                 let (li, lj) = (region.i0 + i as i64, region.j0 + j as i64);
-                if self.h_region[k] + u[k] - delta < limit && !contains_point(&state.pca, li, lj)
-                {
+                if self.h_region[k] + u[k] - delta < limit && !contains_point(&state.pca, li, lj) {
                     found = true;
                     lo = (lo.0.min(li - MARGIN), lo.1.min(lj - MARGIN));
                     hi = (hi.0.max(li + MARGIN), hi.1.max(lj + MARGIN));
@@ -992,19 +988,13 @@ fn widened(b: &LatticeBox, m: i64) -> LatticeBox {
 }
 
 /// The box a warm solve works on inside `region` (see the module documentation): the
-/// previous solve's box while it holds the previous loaded set with [`MARGIN`] / 2 elements
-/// to spare and is at most [`KEEP_RATIO`] times the size it would be chosen anew; else the
-/// loaded set's bounding box plus [`MARGIN`], rounded to smooth sizes inside the region; the
-/// region itself when that is nearly as large (or nothing was loaded).
+/// previous solve's loaded set's bounding box plus [`MARGIN`], rounded to smooth sizes inside
+/// the region; the region itself when that is nearly as large (or nothing was loaded).
 fn solve_box(region: &LatticeBox, w: &WarmState) -> LatticeBox {
     let Some(loaded) = loaded_box(&w.pca, &w.pressure) else {
         return *region;
     };
-    let fresh = fit_inside(round_box(widened(&loaded, MARGIN)), region);
-    let keep = contains(region, &w.pca)
-        && contains(&w.pca, &widened(&loaded, MARGIN / 2))
-        && w.pca.elements() as f64 <= KEEP_RATIO * fresh.elements() as f64;
-    let b = if keep { w.pca } else { fresh };
+    let b = fit_inside(round_box(widened(&loaded, MARGIN)), region);
     if !contains(&b, &loaded) || b.elements() as f64 >= 0.8 * region.elements() as f64 {
         *region
     } else {
