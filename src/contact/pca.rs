@@ -5,22 +5,33 @@
 //! warm-start the next even when the patch moves (the rotating flat).
 //!
 //! Finding the PCA for an approach delta (for a prescribed force, for the current estimate
-//! of delta):
-//! 1. Start box: the previous solve's PCA (warm), or a cold scan of h on a coarse lattice
+//! of delta; for a compliant approach, the caller's estimate):
+//! 1. Start box: the previous solve's region (warm), or a cold scan of h on a coarse lattice
 //!    (stride about 1 mm) over the search window (default |x| <= 40 mm, |y| <= 15 mm): the
 //!    box of all coarse points with h < delta, widened by one stride, or, when none, the fine
 //!    lattice minimum of h around the coarse minimum. If even that minimum has h >= delta
 //!    the force is zero. A warm box with no interpenetration also triggers the cold scan.
-//! 2. Grow each side on which a boundary element still interpenetrates (h < delta), by
-//!    max(2, extent/4) elements, until none does; then shrink to the bounding box of the
-//!    interpenetration region plus a margin of 2 elements. Sizes are rounded up to numbers
-//!    with prime factors 2, 3, 5 (so the doubled FFT grid is exact and few distinct FFT
-//!    plans are cached).
-//! 3. Solve on the box. The contact area lies inside the interpenetration region (positive
-//!    pressure makes u > 0, so p > 0 needs h = delta - u < delta), so the pressure vanishes
-//!    on the box boundary; this is checked (paper Fig. 3), and the box is enlarged if not.
-//!    For a prescribed force the solved approach is compared with the estimate the box was
-//!    built for; if larger, the box is rebuilt for it and the solve repeated (warm).
+//! 2. The region: grow each side on which a boundary element still interpenetrates
+//!    (h < delta), by max(2, extent/4) elements, until none does; then shrink to the bounding
+//!    box of the interpenetration region plus a margin of 2 elements. Sizes are rounded up to
+//!    numbers with prime factors 2, 3, 5 (so the doubled FFT grid is exact and few distinct
+//!    FFT plans are cached). The contact area lies inside the interpenetration region
+//!    (positive pressure makes u > 0, so p > 0 needs h = delta - u < delta).
+//! 3. The solve box: cold, the region; warm (CG solver), the bounding box of the previous
+//!    solution's loaded elements plus the margin, rounded and kept inside the region (the
+//!    region itself if that is >= 0.8 of it). On the default run it holds 0.68 of the
+//!    region's elements: the region is about 3.3 times the contact area (the
+//!    interpenetration ellipse has twice the contact's area, and its bounding box 4/pi of
+//!    that), the loaded box plus margin about 2.2 times.
+//! 4. Solve on the box. The solution is that of the region when the pressure vanishes on the
+//!    box's boundary (paper Fig. 3) and no element of the region outside the box has a gap
+//!    h + A p - delta below -tolerance x (delta - min h) (checked with one FFT product on the
+//!    region); otherwise the box grows (by max(2, extent/4) on every side, or to hold the
+//!    offending elements plus the margin) and the solve is repeated, warm. The same holds for
+//!    the region itself: if the pressure is nonzero on its boundary, or a boundary element
+//!    interpenetrates at the solved approach, the region is enlarged and the solve repeated.
+//!    For a prescribed force the solved approach is compared with the estimate the region was
+//!    built for; if larger, it is rebuilt for it.
 //!
 //! Limitation: islands of interpenetration outside the search window, or (on a warm step)
 //! separated from the previous box by a region with h >= delta in every direction, are not

@@ -161,7 +161,7 @@ impl ContactLaw for NonHertzLaw<'_> {
         })
     }
 
-    /// One contact solve with the wheel/track compliance in series ([`Load::Compliant`]):
+    /// One contact solve with the wheel/track compliance in series ([`crate::contact::Load::Compliant`]):
     /// the coupled step F = f(delta_pred - c F) exactly, to the solver's tolerance, instead
     /// of two or three solves of the scalar iteration. The guess only sizes the first PCA.
     fn close(
