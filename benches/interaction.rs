@@ -1,5 +1,6 @@
 //! Time-stepping benchmarks on the default scenario (the paper's case): preparing a run with a
-//! warm modal cache, the whole revolution with the Hertz model, and a stretch of 0.1 m around
+//! warm modal cache, the whole revolution with the Hertz model and with both models (in
+//! parallel, as `railimpact run`), and a stretch of 0.1 m around
 //! the flat's impact with the non-Hertz model (every step a contact solve). Dividing by the
 //! number of steps gives the cost per time step of the modal update plus each contact model.
 
@@ -27,6 +28,12 @@ fn interaction(c: &mut Criterion) {
     g.bench_function("hertz_one_revolution", |b| {
         b.iter(|| {
             full.simulate(&[ContactModel::Hertz], &|_, _| {})
+                .expect("run")
+        })
+    });
+    g.bench_function("both_one_revolution", |b| {
+        b.iter(|| {
+            full.simulate(&[ContactModel::Hertz, ContactModel::NonHertz], &|_, _| {})
                 .expect("run")
         })
     });

@@ -223,14 +223,14 @@ fn zero_force_below_touch_and_warm_equals_cold() {
     }
 }
 
-/// The coupling pattern of one time step: a second solve on the same h at an approach
-/// 1e-4 larger starts from the previous pressure and its known displacement A p (no FFT
-/// product before the first iteration) and equals a cold solve to 1e-8 (both converge to a
-/// 1e-10 residual); being a small correction it needs fewer CG iterations than a cold solve
-/// (measured 6 against 15 at tolerance 1e-10, the correction being 1e-4 of the gap scale;
-/// about 2 at the default 1e-6 in the time loop).
+/// The scalar coupling iteration's pattern (a law closed by approach-prescribed solves): a
+/// second solve on the same h at an approach 1e-4 larger starts from the previous pressure
+/// and its known displacement A p (no FFT product before the first iteration) and equals a
+/// cold solve to 1e-8 (both converge to a 1e-10 residual); being a small correction it needs
+/// fewer CG iterations than a cold solve (measured 6 against 15 at tolerance 1e-10, the
+/// correction being 1e-4 of the gap scale).
 #[test]
-fn second_solve_in_a_time_step_is_cheap_and_equals_cold() {
+fn repeated_solve_on_the_same_h_is_cheap_and_equals_cold() {
     let delta = hertz().approach_m(33.0e3);
     let mut warm = solver(0.5e-3, 0.5e-3, NonHertzSolverKind::Cg);
     let mut cold = solver(0.5e-3, 0.5e-3, NonHertzSolverKind::Cg);

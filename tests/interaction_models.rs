@@ -215,5 +215,9 @@ fn series_coupled_nonhertz_step_matches_scalar_iteration() {
         a.law_evaluations as f64 / a.steps as f64,
         b.law_evaluations as f64 / b.steps as f64
     );
-    assert!(worst < 1e-4 * fmax, "{worst} N");
+    // Both solve the same equation: each to the CG tolerance (1e-5: moves the force by up to
+    // ~1e-5 of the peak, measured 1.9 N against 1e-6) and the scalar iteration also to
+    // 1e-5 F0 (0.33 N); 3e-5 of the peak (4.3 N) bounds the sum, 5 times below the time-step
+    // error (halving the step: 1.5e-4 of the peak). Measured 1.6 N.
+    assert!(worst < 3e-5 * fmax, "{worst} N");
 }
