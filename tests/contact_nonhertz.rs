@@ -498,3 +498,44 @@ fn warm_solve_finds_a_contact_island_outside_the_loaded_box() {
         (reference.x_min_m, reference.x_max_m, reference.area_m2)
     );
 }
+
+/// The load can leave the previous loaded box entirely: the centre raised by 60 um (out of
+/// contact) and two 90 um dips (radii 1 mm along x, 4 mm across) 7.5 mm either side, outside
+/// the loaded box of the previous 33 kN patch (+/-6.25 mm). The warm solve, whichever boxes
+/// it takes, must equal a cold one (1e-8) and the active-set solver.
+#[test]
+fn warm_solve_follows_the_load_out_of_the_loaded_box() {
+    let delta = hertz().approach_m(33.0e3);
+    let twin = |x: f64, y: f64| {
+        let dip = |xc: f64| (-((x - xc) / 1.0e-3).powi(2) - (y / 4.0e-3).powi(2)).exp();
+        quadratic(x, y) + 60e-6 - 90e-6 * (dip(-7.5e-3) + dip(7.5e-3))
+    };
+    let mut warm = solver(0.5e-3, 0.5e-3, NonHertzSolverKind::Cg);
+    warm.solve_approach(&quadratic, delta).unwrap();
+    let moved = warm.solve_approach(&twin, delta).unwrap();
+    let mut cold = solver(0.5e-3, 0.5e-3, NonHertzSolverKind::Cg);
+    let reference = cold.solve_approach(&twin, delta).unwrap();
+    let mut direct = solver(0.5e-3, 0.5e-3, NonHertzSolverKind::ActiveSet);
+    let exact = direct.solve_approach(&twin, delta).unwrap();
+    eprintln!(
+        "twin dips: warm {:.3} N x {:.2}..{:.2} mm, cold {:.3} N, active set {:.3} N",
+        moved.force_n,
+        moved.x_min_m * 1e3,
+        moved.x_max_m * 1e3,
+        reference.force_n,
+        exact.force_n
+    );
+    assert!(
+        moved.x_min_m < -7.0e-3 && moved.x_max_m > 7.0e-3,
+        "{moved:?}"
+    );
+    for other in [&reference, &exact] {
+        assert!(
+            rel(moved.force_n, other.force_n) < 1e-8,
+            "{} vs {}",
+            moved.force_n,
+            other.force_n
+        );
+        assert_eq!(moved.area_m2, other.area_m2);
+    }
+}

@@ -409,7 +409,16 @@ impl NonHertzSolver {
                     }
                 }
                 first_solve = false;
-                let outcome = self.solve_grid(&pca, load, &mut pressure)?;
+                let outcome = match self.solve_grid(&pca, load, &mut pressure) {
+                    Ok(outcome) => outcome,
+                    // The loaded box of the previous solve may hold no contact at all (the
+                    // load jumped to another part of the region): solve on the region.
+                    Err(_) if pca != region => {
+                        pca = region;
+                        continue;
+                    }
+                    Err(e) => return Err(e),
+                };
                 iterations += outcome.iterations;
                 let state = WarmState {
                     pca,
