@@ -56,9 +56,9 @@ impl ContactLaw for HertzLaw<'_> {
 }
 
 /// The wheel's profile difference at one rotation ([`RotatedWheel`]), with the grids sampled
-/// during one time step remembered: the coupling evaluates the law two or three times per
-/// step on the same rotation, and the solver asks for the same potential contact area each
-/// time.
+/// during one time step remembered: the scalar coupling iteration (a step closed by
+/// `evaluate`) evaluates the law two or three times on the same rotation, and the solver asks
+/// for the same region each time.
 struct Rotated<'a> {
     wheel: RotatedWheel<'a>,
     memo: RefCell<Vec<(GridKey, Vec<f64>)>>,
@@ -107,8 +107,9 @@ impl ProfileDifference for Rotated<'_> {
 pub struct NonHertzLaw<'a> {
     solver: NonHertzSolver,
     rotated: Rotated<'a>,
-    /// Linearised Hertz stiffness 1.5 C_H^(2/3) F^(1/3) steers the coupling iteration (any
-    /// positive slope converges; a close one converges in two or three solves).
+    /// Linearised Hertz stiffness 1.5 C_H^(2/3) F^(1/3): the slope `evaluate` reports, which
+    /// steers a scalar coupling iteration (any positive slope converges; a close one in two or
+    /// three solves).
     hertz: HertzContact,
     patch: PatchSize,
 }
