@@ -624,36 +624,14 @@ impl NonHertzSolver {
                 continue;
             }
             // Bounding box of the interpenetration region.
-            let (mut imin, mut imax, mut jmin, mut jmax) = (usize::MAX, 0, usize::MAX, 0);
-            for j in 0..ny {
-                for i in 0..nx {
-                    if pen(j * nx + i) {
-                        imin = imin.min(i);
-                        imax = imax.max(i);
-                        jmin = jmin.min(j);
-                        jmax = jmax.max(j);
-                    }
-                }
-            }
-            if imin == usize::MAX {
+            let Some(inner) = bounding_box(&bx, pen) else {
                 return Ok(None);
-            }
-            let tight = round_box(LatticeBox {
-                i0: bx.i0 + imin as i64 - MARGIN,
-                j0: bx.j0 + jmin as i64 - MARGIN,
-                nx: imax - imin + 1 + 2 * MARGIN as usize,
-                ny: jmax - jmin + 1 + 2 * MARGIN as usize,
-            });
+            };
+            let tight = round_box(widened(&inner, MARGIN));
             if tight.nx < nx || tight.ny < ny {
                 // Keep the shrunk box inside the sampled one (rounding may push it out); it
                 // still holds the region with at least one element to spare.
-                let (snx, sny) = (tight.nx.min(nx), tight.ny.min(ny));
-                let shrunk = LatticeBox {
-                    i0: tight.i0.clamp(bx.i0, bx.i0 + (nx - snx) as i64),
-                    j0: tight.j0.clamp(bx.j0, bx.j0 + (ny - sny) as i64),
-                    nx: snx,
-                    ny: sny,
-                };
+                let shrunk = fit_inside(tight, &bx);
                 self.crop(&bx, &shrunk);
                 bx = shrunk;
             }
@@ -817,32 +795,18 @@ impl NonHertzSolver {
     fn summarise(&self, state: &WarmState, iterations: usize) -> ContactSolution {
         let b = &state.pca;
         let area = self.dx_m * self.dy_m;
-        let (mut sum, mut count, mut pmax) = (0.0, 0usize, 0.0f64);
-        let (mut imin, mut imax, mut jmin, mut jmax) = (i64::MAX, i64::MIN, i64::MAX, i64::MIN);
-        for j in 0..b.ny {
-            for i in 0..b.nx {
-                let p = state.pressure[j * b.nx + i];
-                if p > 0.0 {
-                    sum += p;
-                    count += 1;
-                    pmax = pmax.max(p);
-                    let (li, lj) = (b.i0 + i as i64, b.j0 + j as i64);
-                    imin = imin.min(li);
-                    imax = imax.max(li);
-                    jmin = jmin.min(lj);
-                    jmax = jmax.max(lj);
-                }
-            }
-        }
-        let (x_min_m, x_max_m, y_min_m, y_max_m) = if count > 0 {
-            (
-                (imin as f64 - 0.5) * self.dx_m,
-                (imax as f64 + 0.5) * self.dx_m,
-                (jmin as f64 - 0.5) * self.dy_m,
-                (jmax as f64 + 0.5) * self.dy_m,
-            )
-        } else {
-            (0.0, 0.0, 0.0, 0.0)
+        let loaded = state.pressure.iter().filter(|&&p| p > 0.0);
+        let count = loaded.clone().count();
+        let sum: f64 = loaded.clone().sum();
+        let pmax = loaded.fold(0.0f64, |m, &p| m.max(p));
+        let (x_min_m, x_max_m, y_min_m, y_max_m) = match loaded_box(b, &state.pressure) {
+            Some(l) => (
+                (l.i0 as f64 - 0.5) * self.dx_m,
+                ((l.i0 + l.nx as i64) as f64 - 0.5) * self.dx_m,
+                (l.j0 as f64 - 0.5) * self.dy_m,
+                ((l.j0 + l.ny as i64) as f64 - 0.5) * self.dy_m,
+            ),
+            None => (0.0, 0.0, 0.0, 0.0),
         };
         ContactSolution {
             force_n: sum * area,
@@ -979,10 +943,11 @@ fn fit_inside(b: LatticeBox, region: &LatticeBox) -> LatticeBox {
     }
 }
 
-/// Bounding box of the loaded elements (p > 0) of a field on box `b`; `None` if none.
-fn loaded_box(b: &LatticeBox, pressure: &[f64]) -> Option<LatticeBox> {
+/// Bounding box of the elements k (index j * nx + i) of box `b` for which `pred` holds;
+/// `None` if none.
+fn bounding_box(b: &LatticeBox, pred: impl Fn(usize) -> bool) -> Option<LatticeBox> {
     let (mut imin, mut imax, mut jmin, mut jmax) = (usize::MAX, 0, usize::MAX, 0);
-    for (k, _) in pressure.iter().enumerate().filter(|(_, p)| **p > 0.0) {
+    for k in (0..b.elements()).filter(|&k| pred(k)) {
         let (i, j) = (k % b.nx, k / b.nx);
         imin = imin.min(i);
         imax = imax.max(i);
@@ -995,6 +960,11 @@ fn loaded_box(b: &LatticeBox, pressure: &[f64]) -> Option<LatticeBox> {
         nx: imax - imin + 1,
         ny: jmax - jmin + 1,
     })
+}
+
+/// Bounding box of the loaded elements (p > 0) of a field on box `b`; `None` if none.
+fn loaded_box(b: &LatticeBox, pressure: &[f64]) -> Option<LatticeBox> {
+    bounding_box(b, |k| pressure[k] > 0.0)
 }
 
 /// The box widened by `m` elements on every side.
