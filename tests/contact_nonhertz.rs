@@ -69,6 +69,15 @@ fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs()
 }
 
+/// Assert |a - b| / |b| < tol, naming the case.
+fn assert_rel(what: &str, a: f64, b: f64, tol: f64) {
+    assert!(
+        rel(a, b) < tol,
+        "{what}: {a} vs {b} (relative {:e})",
+        rel(a, b)
+    );
+}
+
 /// At the Hertz approach for 33 kN the non-Hertz force is within 0.5 % of the Hertz force
 /// with >= 10 elements per semi-axis (measured: 3e-4 and below; the force error is already
 /// small and not monotonic, the centre-sampled gap alternates in sign); peak pressure and
@@ -424,21 +433,17 @@ fn compliant_solve_closes_the_series_spring() {
                 (a.approach_m - (delta0 - c * a.force_n)).abs() < 1e-15,
                 "{name}: approach off the spring line"
             );
-            assert!(
-                rel(at.force_n, a.force_n) < 1e-7,
-                "{name} {c}: {} vs {}",
-                at.force_n,
-                a.force_n
-            );
-            assert!(
-                rel(b.force_n, a.force_n) < 1e-6,
-                "{name} {c}: active set {} vs CG {}",
-                b.force_n,
-                a.force_n
-            );
+            let case = format!("{name}, c = {c:e}");
+            assert_rel(&case, at.force_n, a.force_n, 1e-7);
+            assert_rel(&(case.clone() + ", active set"), b.force_n, a.force_n, 1e-6);
             if c == 0.0 {
                 let plain = check.solve_approach(&h.as_ref(), delta0).unwrap();
-                assert!(rel(plain.force_n, a.force_n) < 1e-7);
+                assert_rel(
+                    &(case + ", prescribed approach"),
+                    plain.force_n,
+                    a.force_n,
+                    1e-7,
+                );
             }
             assert!(a.force_n > 0.0 && a.force_n < previous, "{name} {c}");
             previous = a.force_n;
@@ -487,12 +492,7 @@ fn warm_solve_finds_a_contact_island_outside_the_loaded_box() {
         with_dip.x_max_m > 7.0e-3,
         "the island was missed: {with_dip:?}"
     );
-    assert!(
-        rel(with_dip.force_n, reference.force_n) < 1e-8,
-        "{} vs {}",
-        with_dip.force_n,
-        reference.force_n
-    );
+    assert_rel("island", with_dip.force_n, reference.force_n, 1e-8);
     assert_eq!(
         (with_dip.x_min_m, with_dip.x_max_m, with_dip.area_m2),
         (reference.x_min_m, reference.x_max_m, reference.area_m2)
@@ -530,12 +530,7 @@ fn warm_solve_follows_the_load_out_of_the_loaded_box() {
         "{moved:?}"
     );
     for other in [&reference, &exact] {
-        assert!(
-            rel(moved.force_n, other.force_n) < 1e-8,
-            "{} vs {}",
-            moved.force_n,
-            other.force_n
-        );
+        assert_rel("twin dips", moved.force_n, other.force_n, 1e-8);
         assert_eq!(moved.area_m2, other.area_m2);
     }
 }
