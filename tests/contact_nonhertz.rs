@@ -4,7 +4,8 @@
 
 use railimpact::contact::cg_fft::IterativeSettings;
 use railimpact::contact::{
-    HertzContact, Material, NonHertzSolver, PrincipalRadii, SearchWindow, first_touch,
+    ContactSolution, HertzContact, Material, NonHertzSolver, PrincipalRadii, SearchWindow,
+    first_touch,
 };
 use railimpact::geometry::{ContactGeometry, RotatedWheel};
 use railimpact::scenario::NonHertzSolverKind;
@@ -461,6 +462,20 @@ fn compliant_solve_without_contact() {
     assert!(s.solve_compliant(&quadratic, 1e-6, -1.0, 0.0).is_err());
 }
 
+/// At approach `delta` on the 0.5 mm grid: the smooth wheel's solution, then a solve on
+/// `shape` warm-started from it, and a cold solve on `shape`.
+fn after_the_hertz_patch(
+    shape: &dyn Fn(f64, f64) -> f64,
+    delta: f64,
+) -> (ContactSolution, ContactSolution, ContactSolution) {
+    let mut warm = solver(0.5e-3, 0.5e-3, NonHertzSolverKind::Cg);
+    let smooth = warm.solve_approach(&quadratic, delta).unwrap();
+    let warm_started = warm.solve_approach(&shape, delta).unwrap();
+    let mut cold = solver(0.5e-3, 0.5e-3, NonHertzSolverKind::Cg);
+    let cold_started = cold.solve_approach(&shape, delta).unwrap();
+    (smooth, warm_started, cold_started)
+}
+
 /// A warm solve works on the previous loaded box plus a margin; an island of contact that
 /// appears outside it (a 40 um dip 7.5 mm from the centre of a 33 kN Hertz patch whose
 /// semi-axis is 5.25 mm: outside the loaded box plus its margin, +/-6.25 mm, inside the
@@ -474,12 +489,8 @@ fn warm_solve_finds_a_contact_island_outside_the_loaded_box() {
         let r2 = ((x - 7.5e-3).powi(2) + y * y) / (0.6e-3f64).powi(2);
         quadratic(x, y) - 40e-6 * (-r2).exp()
     };
-    let mut warm = solver(0.5e-3, 0.5e-3, NonHertzSolverKind::Cg);
-    let before = warm.solve_approach(&quadratic, delta).unwrap();
+    let (before, with_dip, reference) = after_the_hertz_patch(&dip, delta);
     assert!(before.x_max_m < 6.0e-3, "{before:?}");
-    let with_dip = warm.solve_approach(&dip, delta).unwrap();
-    let mut cold = solver(0.5e-3, 0.5e-3, NonHertzSolverKind::Cg);
-    let reference = cold.solve_approach(&dip, delta).unwrap();
     eprintln!(
         "island: warm {:.3} N x {:.2}..{:.2} mm, cold {:.3} N, without the dip {:.3} N",
         with_dip.force_n,
@@ -510,11 +521,7 @@ fn warm_solve_follows_the_load_out_of_the_loaded_box() {
         let dip = |xc: f64| (-((x - xc) / 1.0e-3).powi(2) - (y / 4.0e-3).powi(2)).exp();
         quadratic(x, y) + 60e-6 - 90e-6 * (dip(-7.5e-3) + dip(7.5e-3))
     };
-    let mut warm = solver(0.5e-3, 0.5e-3, NonHertzSolverKind::Cg);
-    warm.solve_approach(&quadratic, delta).unwrap();
-    let moved = warm.solve_approach(&twin, delta).unwrap();
-    let mut cold = solver(0.5e-3, 0.5e-3, NonHertzSolverKind::Cg);
-    let reference = cold.solve_approach(&twin, delta).unwrap();
+    let (_, moved, reference) = after_the_hertz_patch(&twin, delta);
     let mut direct = solver(0.5e-3, 0.5e-3, NonHertzSolverKind::ActiveSet);
     let exact = direct.solve_approach(&twin, delta).unwrap();
     eprintln!(
