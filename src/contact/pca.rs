@@ -374,7 +374,7 @@ impl NonHertzSolver {
                 (Some(w), NonHertzSolverKind::Cg) => solve_box(&region, w),
                 _ => region,
             };
-            let (state, approach_m) = loop {
+            let mut state = loop {
                 self.h.resize(pca.elements(), 0.0);
                 map_pressure(&region, &self.h_region, &pca, &mut self.h);
                 let mut pressure = vec![0.0; pca.elements()];
@@ -428,7 +428,8 @@ impl NonHertzSolver {
                     h: self.h.clone(),
                     displacement: (self.kind == NonHertzSolverKind::Cg)
                         .then(|| self.workspace.displacement_m().to_vec()),
-                    earlier: earlier.clone(),
+                    // Set once the step's final state is known (below).
+                    earlier: None,
                 };
                 if pca != region {
                     // A solve on a box smaller than the region is exact only if its pressure
@@ -450,11 +451,13 @@ impl NonHertzSolver {
                         continue;
                     }
                 }
-                break (state, outcome.approach_m);
+                break state;
             };
-            let mut on_region = vec![0.0; region.elements()];
-            map_pressure(&state.pca, &state.pressure, &region, &mut on_region);
-            let boundary_loaded = boundary_any(&region, |k| on_region[k] > 0.0);
+            let approach_m = state.approach_m;
+            // The solve box lies in the region: the region's boundary is loaded where the
+            // loaded elements' bounding box reaches it.
+            let boundary_loaded = loaded_box(&state.pca, &state.pressure)
+                .is_some_and(|l| reaches_boundary(&l, &region));
             let boundary_penetrates = boundary_any(&region, |k| self.h_region[k] < approach_m);
             if boundary_loaded || boundary_penetrates {
                 // Enlarge for the solved approach (a little beyond it for a force).
@@ -469,6 +472,7 @@ impl NonHertzSolver {
                 pressure_prev = Some(state);
                 continue;
             }
+            state.earlier = earlier;
             let solution = self.summarise(&state, iterations);
             self.warm = Some(state);
             return Ok(solution);
@@ -924,6 +928,14 @@ fn contains(outer: &LatticeBox, inner: &LatticeBox) -> bool {
         && inner.j0 >= outer.j0
         && inner.i0 + inner.nx as i64 <= outer.i0 + outer.nx as i64
         && inner.j0 + inner.ny as i64 <= outer.j0 + outer.ny as i64
+}
+
+/// Whether box `inner`, inside `outer`, reaches any side of it.
+fn reaches_boundary(inner: &LatticeBox, outer: &LatticeBox) -> bool {
+    inner.i0 == outer.i0
+        || inner.j0 == outer.j0
+        || inner.i0 + inner.nx as i64 == outer.i0 + outer.nx as i64
+        || inner.j0 + inner.ny as i64 == outer.j0 + outer.ny as i64
 }
 
 /// Whether lattice point (i, j) lies in the box.
