@@ -165,12 +165,7 @@ fn two_solvers_agree_on_the_same_grid() {
             a.x_max_m * 1e3
         );
         assert_eq!(a.elements, b.elements, "{name}: different grids");
-        assert!(
-            rel(a.force_n, b.force_n) < 1e-6,
-            "{name}: {} vs {}",
-            a.force_n,
-            b.force_n
-        );
+        assert_rel(name, a.force_n, b.force_n, 1e-6);
         assert_eq!(a.area_m2, b.area_m2, "{name}");
     }
 }
@@ -202,10 +197,11 @@ fn force_and_approach_solves_are_inverse() {
             assert!(rel(by_force.force_n, f) < 1e-9);
             s.reset_warm_start();
             let by_approach = s.solve_approach(&h.as_ref(), by_force.approach_m).unwrap();
-            assert!(
-                rel(by_approach.force_n, f) < 1e-7,
-                "{} vs {f}",
-                by_approach.force_n
+            assert_rel(
+                &format!("approach solve for {f} N"),
+                by_approach.force_n,
+                f,
+                1e-7,
             );
         }
     }
@@ -224,12 +220,7 @@ fn zero_force_below_touch_and_warm_equals_cold() {
         let warm = s.solve_approach(&quadratic, delta).unwrap();
         cold.reset_warm_start();
         let c = cold.solve_approach(&quadratic, delta).unwrap();
-        assert!(
-            rel(warm.force_n, c.force_n) < 1e-8,
-            "{k}: {} vs {}",
-            warm.force_n,
-            c.force_n
-        );
+        assert_rel(&format!("{k}"), warm.force_n, c.force_n, 1e-8);
     }
 }
 
@@ -251,11 +242,11 @@ fn repeated_solve_on_the_same_h_is_cheap_and_equals_cold() {
     let reference = cold
         .solve_approach(&quadratic, delta * (1.0 + 1e-4))
         .unwrap();
-    assert!(
-        rel(second.force_n, reference.force_n) < 1e-8,
-        "{} vs {}",
+    assert_rel(
+        "second solve vs cold",
         second.force_n,
-        reference.force_n
+        reference.force_n,
+        1e-8,
     );
     assert!(second.force_n > first.force_n);
     assert!(
@@ -283,12 +274,7 @@ fn warm_start_follows_a_rotating_flat() {
         let a = warm.solve_approach(&h, h_min + 40e-6).unwrap();
         cold.reset_warm_start();
         let b = cold.solve_approach(&h, h_min + 40e-6).unwrap();
-        assert!(
-            rel(a.force_n, b.force_n) < 1e-8,
-            "phi {phi}: {} vs {}",
-            a.force_n,
-            b.force_n
-        );
+        assert_rel(&format!("phi {phi}"), a.force_n, b.force_n, 1e-8);
         assert_eq!((a.x_min_m, a.x_max_m), (b.x_min_m, b.x_max_m));
     }
 }
@@ -336,10 +322,11 @@ fn force_prescribed_on_a_long_patch() {
     assert!(by_force.x_max_m - by_force.x_min_m > 0.048);
     s.reset_warm_start();
     let by_approach = s.solve_approach(&h, by_force.approach_m).unwrap();
-    assert!(
-        rel(by_approach.force_n, 33.0e3) < 1e-7,
-        "{}",
-        by_approach.force_n
+    assert_rel(
+        "approach solve for 33 kN",
+        by_approach.force_n,
+        33.0e3,
+        1e-7,
     );
 }
 
@@ -387,12 +374,7 @@ fn rotated_wheel_adapter_gives_the_analytic_flat_forces() {
             a.x_max_m * 1e3
         );
         assert!(b.force_n > 0.0);
-        assert!(
-            rel(a.force_n, b.force_n) < 1e-5,
-            "phi {phi}: {} vs {}",
-            a.force_n,
-            b.force_n
-        );
+        assert_rel(&format!("phi {phi}"), a.force_n, b.force_n, 1e-5);
     }
 }
 
