@@ -148,20 +148,15 @@ const WHEEL: Wheel = Wheel {
     static_load_n: 33e3,
 };
 
+/// The modal loop with the point-track path, the accelerometer at 0, no progress output.
+fn run_on(track: &ModalTrack, layout: &RunLayout, law: &mut GapLaw) -> super::History {
+    simulate(track, &OnePoint, WHEEL, layout, 0.0, law, &mut |_| {}).unwrap()
+}
+
 /// The coupled run on the one-degree-of-freedom track over the dip.
 fn sdof_run() -> (super::History, RunLayout) {
     let layout = RunLayout::new(&scenario(), 1.0);
-    let mut law = GapLaw::new(C_H, gap);
-    let hist = simulate(
-        &sdof_modes(),
-        &OnePoint,
-        WHEEL,
-        &layout,
-        0.0,
-        &mut law,
-        &mut |_| {},
-    )
-    .unwrap();
+    let hist = run_on(&sdof_modes(), &layout, &mut GapLaw::new(C_H, gap));
     (hist, layout)
 }
 
@@ -266,17 +261,11 @@ fn rigid_track_run(speed_m_s: f64) -> (super::History, RunLayout) {
     let rigid = ModalTrack::new(vec![], vec![], vec![]);
     // 1e4 times the Hertz constant: the contact resonance (~4 kHz) is then fast compared with
     // the flat's entry, so the wheel follows the trajectory quasi-statically while in contact.
-    let mut law = GapLaw::new(1e4 * C_H, fresh_flat_gap());
-    let hist = simulate(
+    let hist = run_on(
         &rigid,
-        &OnePoint,
-        WHEEL,
         &layout,
-        0.0,
-        &mut law,
-        &mut |_| {},
-    )
-    .unwrap();
+        &mut GapLaw::new(1e4 * C_H, fresh_flat_gap()),
+    );
     (hist, layout)
 }
 
