@@ -191,10 +191,7 @@ impl Prepared {
         progress: &mut dyn FnMut(usize),
     ) -> Result<History, InteractionError> {
         let s = &self.scenario;
-        let wheel = Wheel {
-            mass_kg: s.vehicle.wheel_mass_kg,
-            static_load_n: s.vehicle.static_load_n,
-        };
+        let wheel = Wheel::of_scenario(s);
         modal_loop::simulate(
             &self.modal,
             path,

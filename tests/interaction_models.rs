@@ -61,10 +61,7 @@ fn eq14_force_agrees_with_contact_law_over_the_flat() {
     let mut p = Prepared::new(scenario()).unwrap();
     let h = &p.simulate(&[ContactModel::Hertz], &|_, _| {}).unwrap()[0];
     let s = &p.scenario;
-    let wheel = Wheel {
-        mass_kg: s.vehicle.wheel_mass_kg,
-        static_load_n: s.vehicle.static_load_n,
-    };
+    let wheel = Wheel::of_scenario(s);
     let eq14 = eq14_force_n(&wheel, h, p.layout.time_step_s);
     let f = &h.contact_force_n;
     let fmax = peak(f);
@@ -118,10 +115,7 @@ fn newmark_reproduces_modal_run_over_the_flat() {
         .unwrap()
         .remove(0);
     let s = &p.scenario;
-    let wheel = Wheel {
-        mass_kg: s.vehicle.wheel_mass_kg,
-        static_load_n: s.vehicle.static_load_n,
-    };
+    let wheel = Wheel::of_scenario(s);
     let mut law = HertzLaw::new(p.hertz, &p.hertz_input);
     let direct = newmark::simulate(&p.track, wheel, &p.layout, 0.0, &mut law).unwrap();
     let fmax = peak(&direct.contact_force_n);

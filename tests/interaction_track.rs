@@ -39,6 +39,18 @@ fn dip(s: &Scenario, depth_m: f64) -> RoughnessLine {
     RoughnessLine::new(circumference, r)
 }
 
+/// The residual flexibility of the default track along the wheel's path of `layout`, with
+/// 0.1 m to spare either side.
+fn path_along(layout: &RunLayout) -> TrackPath<'static> {
+    let (track, basis) = default_track();
+    TrackPath::new(
+        track,
+        basis,
+        layout.start_x_m - 0.1,
+        layout.window_end_x_m + 0.1,
+    )
+}
+
 /// The Hertz law of the default scenario over `line`.
 fn hertz<'a>(s: &Scenario, line: &'a RoughnessLine) -> HertzLaw<'a> {
     HertzLaw::new(HertzContact::from_scenario(s).unwrap(), line)
@@ -53,18 +65,10 @@ fn modal_and_newmark_agree_on_fe_track() {
     let (track, basis) = default_track();
     let t_modes = t.elapsed();
     let layout = RunLayout::new(&s, 1.0);
-    let wheel = Wheel {
-        mass_kg: s.vehicle.wheel_mass_kg,
-        static_load_n: s.vehicle.static_load_n,
-    };
+    let wheel = Wheel::of_scenario(&s);
     let t = Instant::now();
     let modal = modal_track(basis);
-    let path = TrackPath::new(
-        track,
-        basis,
-        layout.start_x_m - 0.1,
-        layout.window_end_x_m + 0.1,
-    );
+    let path = path_along(&layout);
     let t_path = t.elapsed();
     let t = Instant::now();
     let hm = modal_loop::simulate(
@@ -122,19 +126,11 @@ fn amplitude_at(time_s: &[f64], f: &[f64], freq_hz: f64) -> f64 {
 #[test]
 fn smooth_wheel_has_no_element_ripple() {
     let s = Scenario::default();
-    let (track, basis) = default_track();
+    let (_, basis) = default_track();
     let layout = RunLayout::new(&s, 1.0);
-    let wheel = Wheel {
-        mass_kg: s.vehicle.wheel_mass_kg,
-        static_load_n: s.vehicle.static_load_n,
-    };
+    let wheel = Wheel::of_scenario(&s);
     let modal = modal_track(basis);
-    let path = TrackPath::new(
-        track,
-        basis,
-        layout.start_x_m - 0.1,
-        layout.window_end_x_m + 0.1,
-    );
+    let path = path_along(&layout);
     let smooth_line = dip(&s, 0.0);
     let mut smooth = hertz(&s, &smooth_line);
     let h =
@@ -167,7 +163,7 @@ fn smooth_wheel_has_no_element_ripple() {
 
 #[test]
 fn halving_the_time_step_changes_the_peak_force_little() {
-    let (track, basis) = default_track();
+    let (_, basis) = default_track();
     let modal = modal_track(basis);
     let peak = |h_s: f64| {
         let mut s = Scenario::default();
@@ -175,16 +171,8 @@ fn halving_the_time_step_changes_the_peak_force_little() {
         s.simulation.revolutions = 0.2;
         s.simulation.run_in_m = 0.2;
         let layout = RunLayout::new(&s, 1.0);
-        let wheel = Wheel {
-            mass_kg: s.vehicle.wheel_mass_kg,
-            static_load_n: s.vehicle.static_load_n,
-        };
-        let path = TrackPath::new(
-            track,
-            basis,
-            layout.start_x_m - 0.1,
-            layout.window_end_x_m + 0.1,
-        );
+        let wheel = Wheel::of_scenario(&s);
+        let path = path_along(&layout);
         let line = dip(&s, 0.3e-3);
         let mut law = hertz(&s, &line);
         let h = modal_loop::simulate(&modal, &path, wheel, &layout, 0.0, &mut law, &mut |_| {})

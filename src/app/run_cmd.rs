@@ -172,10 +172,7 @@ pub fn run(opts: &RunOptions) -> Result<String> {
     let t_out = Instant::now();
     let dir = &opts.out_dir;
     let s = &prepared.scenario;
-    let wheel = Wheel {
-        mass_kg: s.vehicle.wheel_mass_kg,
-        static_load_n: s.vehicle.static_load_n,
-    };
+    let wheel = Wheel::of_scenario(s);
     let h = prepared.layout.time_step_s;
     let eq14: Vec<Vec<f64>> = histories
         .iter()
