@@ -38,6 +38,7 @@
 //! seen. For the convex profile differences of smooth wheels and fresh flats (the maximum of
 //! convex functions) the interpenetration region is convex and this cannot happen.
 
+mod kink;
 mod lattice;
 mod scan;
 mod warm;
@@ -88,6 +89,11 @@ const OPERATOR_CACHE_ELEMENTS: usize = 1 << 21;
 const MARGIN: i64 = 2;
 /// Enlargement rounds before giving up.
 const MAX_ROUNDS: usize = 60;
+/// Default refinement along x of a solve whose interpenetration region holds a kink of h
+/// ([`NonHertzSolver::set_kink_refinement`]): 4 brings the fresh flat's edge within 0.8 % on
+/// 0.5 mm elements and 0.25 % on 0.25 mm from 20 um of approach (docs/numerics.md, section
+/// 5.3).
+pub const DEFAULT_KINK_REFINEMENT: usize = 4;
 
 /// Non-Hertzian contact solver (paper section 4): influence coefficients on an adaptive PCA,
 /// active-set or CG-FFT solver, warm-started from its previous solution.
@@ -109,6 +115,12 @@ pub struct NonHertzSolver {
     xs: Vec<f64>,
     ys: Vec<f64>,
     workspace: CgWorkspace,
+    /// Refinement factor m along x at a kink (1: none).
+    kink_refinement: usize,
+    /// The solver on the dx / m × dy lattice, built at the first kink.
+    refined: Option<Box<NonHertzSolver>>,
+    /// Whether the last solution came from `refined`.
+    last_refined: bool,
 }
 
 impl NonHertzSolver {
@@ -156,22 +168,57 @@ impl NonHertzSolver {
             xs: Vec::new(),
             ys: Vec::new(),
             workspace: CgWorkspace::new(),
+            kink_refinement: DEFAULT_KINK_REFINEMENT,
+            refined: None,
+            last_refined: false,
         })
+    }
+
+    /// Refinement factor m (>= 1; 1 switches it off) along x for a solve whose
+    /// interpenetration region holds a kink of h across x (a slope jump above 0.005 per
+    /// element, such as a fresh flat's edge): the solve is repeated on a lattice of
+    /// dx / m × dy elements and its solution returned. Uniform-pressure elements err by O(dx)
+    /// at a kink and by O(dx^2) elsewhere, and the kink's error depends on the element
+    /// length across the kink line only (docs/numerics.md, section 5.3). Default
+    /// [`DEFAULT_KINK_REFINEMENT`].
+    pub fn set_kink_refinement(&mut self, factor: usize) -> Result<(), ContactError> {
+        if factor == 0 {
+            return Err(ContactError::invalid(
+                "kink_refinement",
+                factor,
+                "an integer >= 1 (1: no refinement)",
+            ));
+        }
+        self.kink_refinement = factor;
+        self.refined = None;
+        self.last_refined = false;
+        Ok(())
     }
 
     /// Return the pressure field with each solution (off by default).
     pub fn set_keep_pressure(&mut self, keep: bool) {
         self.keep_pressure = keep;
+        if let Some(r) = &mut self.refined {
+            r.keep_pressure = keep;
+        }
     }
 
     /// Limit on the number of PCA elements (default 2^20); a larger PCA is an error.
+    /// The refined lattice of a kink may hold up to m times as many.
     pub fn set_max_elements(&mut self, max_elements: usize) {
         self.max_elements = max_elements;
+        if let Some(r) = &mut self.refined {
+            r.max_elements = max_elements.saturating_mul(self.kink_refinement);
+        }
     }
 
     /// Forget the previous solution: the next solve starts cold.
     pub fn reset_warm_start(&mut self) {
         self.warm = None;
+        if let Some(r) = &mut self.refined {
+            r.warm = None;
+        }
+        self.last_refined = false;
     }
 
     /// Element size (dx, dy) in m.
@@ -264,6 +311,11 @@ impl NonHertzSolver {
     /// discrete force while no element enters or leaves contact. 0 without a previous
     /// contact solution.
     pub fn stiffness_n_per_m(&mut self) -> Result<f64, ContactError> {
+        if self.last_refined
+            && let Some(r) = &mut self.refined
+        {
+            return r.stiffness_n_per_m();
+        }
         let Some(w) = &self.warm else {
             return Ok(0.0);
         };
@@ -283,8 +335,60 @@ impl NonHertzSolver {
         Ok(self.dx_m * self.dy_m * x.iter().sum::<f64>())
     }
 
-    /// Solve for `load`, the first region fitted to the approach `estimate_m`.
+    /// Solve for `load` on this lattice and, when the solution's interpenetration region
+    /// holds a kink of h across x, again on the refined lattice (whose solution is returned,
+    /// with the iterations of both).
     fn solve(
+        &mut self,
+        h: &dyn ProfileDifference,
+        load: Load,
+        estimate_m: f64,
+    ) -> Result<ContactSolution, ContactError> {
+        let coarse = self.solve_lattice(h, load, estimate_m)?;
+        let kink = self.kink_refinement > 1
+            && self.warm.as_ref().is_some_and(|w| {
+                kink::kink_in_contact(&w.pca, &w.h, self.dx_m, w.approach_m)
+            });
+        if !kink {
+            self.last_refined = false;
+            return Ok(coarse);
+        }
+        let m = self.kink_refinement;
+        let fine = self.refined.get_or_insert_with(|| {
+            Box::new(Self {
+                dx_m: self.dx_m / m as f64,
+                dy_m: self.dy_m,
+                contact_modulus_pa: self.contact_modulus_pa,
+                kind: self.kind,
+                settings: self.settings,
+                window: self.window,
+                max_elements: self.max_elements.saturating_mul(m),
+                keep_pressure: self.keep_pressure,
+                warm: None,
+                operators: HashMap::new(),
+                h: Vec::new(),
+                h_region: Vec::new(),
+                xs: Vec::new(),
+                ys: Vec::new(),
+                workspace: CgWorkspace::new(),
+                kink_refinement: 1,
+                refined: None,
+                last_refined: false,
+            })
+        });
+        // A refined state from an earlier kink passage is stale: start from the coarse
+        // solution's approach instead.
+        if !self.last_refined {
+            fine.warm = None;
+        }
+        self.last_refined = true;
+        let mut sol = fine.solve_lattice(h, load, coarse.approach_m)?;
+        sol.iterations += coarse.iterations;
+        Ok(sol)
+    }
+
+    /// Solve for `load` on this lattice, the first region fitted to the approach `estimate_m`.
+    fn solve_lattice(
         &mut self,
         h: &dyn ProfileDifference,
         load: Load,
