@@ -526,55 +526,71 @@ fn warm_solve_follows_the_load_out_of_the_loaded_box() {
 
 /// A fresh 50 mm flat with its leading edge at the bottom (the wheel turned by theta0: a kink
 /// of h, slope jump 0.054, across x), the profile shifted by f dx so that the kink sits at
-/// every tenth of an element, f = -0.4 .. 0.5 (the time loop passes through all of them).
-/// Converged force: the mean over four kink positions f = 0, 1/4, 1/2, 3/4 of the 0.0625 mm
-/// grid, computed here (the kink error is periodic in f with a mean near zero: on that grid
-/// the four positions span +-0.2 %, and their mean agrees with the same mean on a 0.03125 mm
-/// grid within 0.02 %). Asserted, at 20 and 50 um of approach: the largest error over the
-/// kink positions is below 4.5 % / 2.2 % on the 0.5 mm grid and 2 % / 0.8 % on the 0.25 mm
-/// grid (measured 3.9 % / 1.8 % and 1.6 % / 0.65 %), it at least halves from 0.5 to 0.25 mm
-/// (first order, measured factors 0.41 and 0.36), and the mean over the kink positions, what
-/// the time loop sees, is within 1 % / 0.4 % (measured -0.6 % / -0.2 % at 20 um, 0.0 % /
-/// +0.05 % at 50 um). This is the accuracy of uniform-pressure elements with centre-sampled
-/// h at a kink, not the 1 % / 0.5 % an element-size-independent treatment would give (the
-/// README's grid study lists what was tried); a larger bias or slower convergence fails.
+/// twenty positions f = -0.5 .. 0.45 in a coarse element, five in each refined one (the time
+/// loop passes through all of them).
+///
+/// Converged force, computed here independently of the refinement: the mean over four kink
+/// positions f = 0, 1/4, 1/2, 3/4 of the uniform 0.0625 mm grid without refinement (the
+/// kink error is periodic in f with a mean near zero: on that grid the four positions span
+/// +-0.2 %, and their mean agrees with the same mean on a 0.03125 mm grid within 0.02 %).
+///
+/// Asserted at 20, 50 and 100 um of approach: with the default refinement (x4 along x where
+/// a kink is in contact) the largest error over the kink positions is below 1 % on the
+/// 0.5 mm grid and 0.5 % on the 0.25 mm grid (measured 0.79 / 0.22 / 0.07 % and
+/// 0.25 / 0.05 / 0.02 %). Without it the 0.5 mm grid errs by 3.9 % at 20 um (asserted > 3 %):
+/// the refinement, not the reference, closes the gap.
 #[test]
 fn flat_edge_force_error_over_kink_positions() {
     let theta0 = (0.025 / R_WHEEL).asin();
-    let force = |dx: f64, f: f64, approach: f64| {
+    let force = |dx: f64, f: f64, approach: f64, refinement: usize| {
         let base = fresh_flat(-theta0);
         let shift = f * dx;
         let h = move |x: f64, y: f64| base(x - shift, y);
         let mut s = solver(dx, dx, SolverKind::Cg);
+        s.set_kink_refinement(refinement).unwrap();
         s.solve_approach(&h, approach).unwrap().force_n
     };
-    let positions: Vec<f64> = (-4..=5).map(|k| 0.1 * k as f64).collect();
-    for (approach, tol_coarse, tol_fine) in [(20e-6, 0.045, 0.02), (50e-6, 0.022, 0.008)] {
+    let positions: Vec<f64> = (0..20).map(|k| -0.5 + 0.05 * k as f64).collect();
+    for (approach, measured_coarse, measured_fine) in
+        [(20e-6, 0.0079, 0.0025), (50e-6, 0.0022, 0.0005), (100e-6, 0.0007, 0.0002)]
+    {
         let reference = [0.0, 0.25, 0.5, 0.75]
             .iter()
-            .map(|&f| force(0.0625e-3, f, approach))
+            .map(|&f| force(0.0625e-3, f, approach, 1))
             .sum::<f64>()
             / 4.0;
-        let envelope = |dx: f64| {
-            let errors: Vec<f64> = positions
+        let envelope = |dx: f64, refinement: usize| {
+            positions
                 .iter()
-                .map(|&f| force(dx, f, approach) / reference - 1.0)
-                .collect();
-            let max = errors.iter().fold(0.0f64, |m, e| m.max(e.abs()));
-            let mean = errors.iter().sum::<f64>() / errors.len() as f64;
-            (max, mean)
+                .map(|&f| (force(dx, f, approach, refinement) / reference - 1.0).abs())
+                .fold(0.0f64, f64::max)
         };
-        let (max_coarse, mean_coarse) = envelope(0.5e-3);
-        let (max_fine, mean_fine) = envelope(0.25e-3);
+        let coarse = envelope(0.5e-3, 4);
+        let fine = envelope(0.25e-3, 4);
         eprintln!(
-            "{:.0} um: reference {reference:.1} N; 0.5 mm max {max_coarse:.4} mean \
-             {mean_coarse:+.4}; 0.25 mm max {max_fine:.4} mean {mean_fine:+.4}",
+            "{:.0} um: reference {reference:.1} N; largest error 0.5 mm {coarse:.4} (measured \
+             {measured_coarse}), 0.25 mm {fine:.4} (measured {measured_fine})",
             approach * 1e6
         );
-        assert!(max_coarse < tol_coarse, "0.5 mm: {max_coarse}");
-        assert!(max_fine < tol_fine, "0.25 mm: {max_fine}");
-        assert!(max_fine < 0.5 * max_coarse, "{max_fine} vs {max_coarse}");
-        assert!(mean_coarse.abs() < 0.01, "0.5 mm mean: {mean_coarse}");
-        assert!(mean_fine.abs() < 0.004, "0.25 mm mean: {mean_fine}");
+        assert!(coarse < 0.01, "0.5 mm: {coarse}");
+        assert!(fine < 0.005, "0.25 mm: {fine}");
+        if approach == 20e-6 {
+            let unrefined = envelope(0.5e-3, 1);
+            assert!(unrefined > 0.03, "unrefined 0.5 mm: {unrefined}");
+        }
     }
+}
+
+/// The refinement leaves smooth bodies alone: on the Hertzian profile (no kink) the solver
+/// with and without it gives the same solution, bit for bit.
+#[test]
+fn kink_refinement_leaves_smooth_bodies_unchanged() {
+    let delta = hertz().approach_m(100.0e3);
+    let mut plain = solver(0.5e-3, 0.5e-3, SolverKind::Cg);
+    plain.set_kink_refinement(1).unwrap();
+    let mut refined = solver(0.5e-3, 0.5e-3, SolverKind::Cg);
+    let a = plain.solve_approach(&quadratic, delta).unwrap();
+    let b = refined.solve_approach(&quadratic, delta).unwrap();
+    assert_eq!(a.force_n.to_bits(), b.force_n.to_bits());
+    assert_eq!(a.elements, b.elements);
 }

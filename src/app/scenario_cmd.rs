@@ -253,6 +253,10 @@ const KEY_NOTES: &[(&str, &str)] = &[
         "contact.nonhertz.search_half_width_m",
         "cold search window for min h: |y| <= this, m",
     ),
+    (
+        "contact.nonhertz.kink_refinement",
+        "refinement along x of a solve with a kink of h in contact (1: none)",
+    ),
     ("simulation.time_step_s", "time step h, s"),
     (
         "simulation.revolutions",

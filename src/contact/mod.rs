@@ -24,7 +24,7 @@ pub mod pca;
 
 pub use first_touch::{FirstTouch, first_touch};
 pub use hertz::{HertzContact, PrincipalRadii};
-pub use pca::{NonHertzSolver, SearchWindow, SolverKind};
+pub use pca::{DEFAULT_KINK_REFINEMENT, NonHertzSolver, SearchWindow, SolverKind};
 
 /// The undeformed profile difference between wheel and rail (paper eq. 12): the solver's
 /// geometric input.
@@ -256,7 +256,7 @@ impl NonHertzSolver {
     pub fn from_scenario(s: &crate::Scenario) -> Result<Self, ContactError> {
         let (wheel, rail) = scenario_materials(s)?;
         let c = &s.contact.nonhertz;
-        Self::new(
+        let mut solver = Self::new(
             c.element_length_m,
             c.element_width_m,
             &wheel,
@@ -270,7 +270,9 @@ impl NonHertzSolver {
                 half_length_m: c.search_half_length_m,
                 half_width_m: c.search_half_width_m,
             },
-        )
+        )?;
+        solver.set_kink_refinement(c.kink_refinement)?;
+        Ok(solver)
     }
 }
 

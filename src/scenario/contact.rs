@@ -53,6 +53,11 @@ pub struct NonHertzConfig {
     pub search_half_length_m: f64,
     /// Half width across the rail (y) in m of that window.
     pub search_half_width_m: f64,
+    /// Refinement factor along x (1: none) of a solve whose interpenetration region holds a
+    /// kink of the profile difference across x, such as a fresh flat's edge: that solve is
+    /// repeated on elements element_length_m / kink_refinement long (docs/numerics.md,
+    /// section 5.3).
+    pub kink_refinement: usize,
 }
 
 impl Default for NonHertzConfig {
@@ -65,6 +70,7 @@ impl Default for NonHertzConfig {
             max_iterations: 1000,
             search_half_length_m: 0.04,
             search_half_width_m: 0.015,
+            kink_refinement: crate::contact::DEFAULT_KINK_REFINEMENT,
         }
     }
 }
@@ -137,6 +143,13 @@ impl ContactConfig {
                 "contact.nonhertz.max_iterations",
                 n.max_iterations,
                 "at least 1",
+            ));
+        }
+        if !(1..=16).contains(&n.kink_refinement) {
+            return Err(ScenarioError::invalid(
+                "contact.nonhertz.kink_refinement",
+                n.kink_refinement,
+                "an integer from 1 (no refinement) to 16",
             ));
         }
         Ok(())

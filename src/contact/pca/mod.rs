@@ -175,8 +175,8 @@ impl NonHertzSolver {
     }
 
     /// Refinement factor m (>= 1; 1 switches it off) along x for a solve whose
-    /// interpenetration region holds a kink of h across x (a slope jump above 0.005 per
-    /// element, such as a fresh flat's edge): the solve is repeated on a lattice of
+    /// interpenetration region holds a kink of h across x (a slope jump above 0.01 per
+    /// element standing out from the curvature around it, such as a fresh flat's edge): the solve is repeated on a lattice of
     /// dx / m × dy elements and its solution returned. Uniform-pressure elements err by O(dx)
     /// at a kink and by O(dx^2) elsewhere, and the kink's error depends on the element
     /// length across the kink line only (docs/numerics.md, section 5.3). Default
@@ -347,7 +347,7 @@ impl NonHertzSolver {
         let coarse = self.solve_lattice(h, load, estimate_m)?;
         let kink = self.kink_refinement > 1
             && self.warm.as_ref().is_some_and(|w| {
-                kink::kink_in_contact(&w.pca, &w.h, self.dx_m, w.approach_m)
+                kink::kink_in_contact(&w.region, &self.h_region, self.dx_m, w.approach_m)
             });
         if !kink {
             self.last_refined = false;
