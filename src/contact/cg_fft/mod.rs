@@ -12,5 +12,5 @@ pub mod operator;
 pub mod solve;
 
 pub use masked::solve_masked;
-pub use operator::FftInfluence;
+pub use operator::{FftInfluence, FftPlans};
 pub use solve::{CgWorkspace, GridOutcome, IterativeSettings, solve_cg};

@@ -22,6 +22,29 @@ use std::sync::Arc;
 /// Rows per block of the transposes between the row and column FFTs.
 const BLOCK: usize = 8;
 
+/// FFT planners shared by the operators of one solver: a plan for a length is made once and
+/// reused by every operator whose padded grid has that length.
+pub struct FftPlans {
+    real: RealFftPlanner<f64>,
+    complex: FftPlanner<f64>,
+}
+
+impl FftPlans {
+    /// Empty planners.
+    pub fn new() -> Self {
+        Self {
+            real: RealFftPlanner::new(),
+            complex: FftPlanner::new(),
+        }
+    }
+}
+
+impl Default for FftPlans {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
 /// The influence-matrix product u = A p on an nx × ny grid by FFT convolution.
 pub struct FftInfluence {
     nx: usize,
@@ -55,27 +78,37 @@ pub struct FftInfluence {
 impl FftInfluence {
     /// Plans and kernel spectrum for the grid of `table` (nx × ny).
     pub fn new(table: &InfluenceTable) -> Self {
+        Self::with_plans(table, &mut FftPlans::new())
+    }
+
+    /// As [`FftInfluence::new`], planning with (and adding to) `plans`.
+    pub fn with_plans(table: &InfluenceTable, plans: &mut FftPlans) -> Self {
         let (nx, ny) = table.size();
         let mut op = Self::build(
             table,
             smooth_even_len(2 * nx - 1),
             smooth_even_len(2 * ny - 1),
             false,
+            plans,
         );
-        op.periodic = Some(Box::new(Self::build(table, nx, ny, true)));
+        op.periodic = Some(Box::new(Self::build(table, nx, ny, true, plans)));
         op
     }
 
     /// Plans and spectra on a px × py grid: zero-padded linear convolution, or (periodic,
     /// px = nx, py = ny) Strang's circulant, offsets d and n - d both given K(min(d, n - d)).
-    fn build(table: &InfluenceTable, px: usize, py: usize, periodic: bool) -> Self {
+    fn build(
+        table: &InfluenceTable,
+        px: usize,
+        py: usize,
+        periodic: bool,
+        plans: &mut FftPlans,
+    ) -> Self {
         let (nx, ny) = table.size();
-        let mut rp = RealFftPlanner::<f64>::new();
-        let r2c = rp.plan_fft_forward(px);
-        let c2r = rp.plan_fft_inverse(px);
-        let mut cp = FftPlanner::<f64>::new();
-        let fwd = cp.plan_fft_forward(py);
-        let inv = cp.plan_fft_inverse(py);
+        let r2c = plans.real.plan_fft_forward(px);
+        let c2r = plans.real.plan_fft_inverse(px);
+        let fwd = plans.complex.plan_fft_forward(py);
+        let inv = plans.complex.plan_fft_inverse(py);
         let kx_len = px / 2 + 1;
         let scratch_real =
             vec![Complex::default(); r2c.get_scratch_len().max(c2r.get_scratch_len())];

@@ -40,14 +40,14 @@
 
 mod kink;
 mod lattice;
+mod operators;
 mod scan;
 mod warm;
 
 use super::active_set::solve_active_set;
 use super::cg_fft::{
-    CgWorkspace, FftInfluence, GridOutcome, IterativeSettings, solve_cg, solve_masked,
+    CgWorkspace, GridOutcome, IterativeSettings, solve_cg, solve_masked,
 };
-use super::influence::InfluenceTable;
 use super::{
     ContactError, ContactSolution, Load, Material, PressureField, ProfileDifference,
     contact_modulus_pa,
@@ -56,7 +56,7 @@ use lattice::{
     LatticeBox, boundary_any, contains, contains_point, fit_inside, grow_all, loaded_box,
     map_pressure, reaches_boundary, round_box,
 };
-use std::collections::HashMap;
+use operators::OperatorCache;
 use warm::{WarmState, solve_box};
 
 /// Where the cold scan looks for the minimum of h: |x| <= half_length, |y| <= half_width.
@@ -107,7 +107,7 @@ pub struct NonHertzSolver {
     max_elements: usize,
     keep_pressure: bool,
     warm: Option<WarmState>,
-    operators: HashMap<(usize, usize), FftInfluence>,
+    operators: OperatorCache,
     /// h on the box solved on.
     h: Vec<f64>,
     /// h on the interpenetration region.
@@ -162,7 +162,7 @@ impl NonHertzSolver {
             max_elements: 1 << 20,
             keep_pressure: false,
             warm: None,
-            operators: HashMap::new(),
+            operators: OperatorCache::new(dx_m, dy_m, contact_modulus_pa(wheel, rail)),
             h: Vec::new(),
             h_region: Vec::new(),
             xs: Vec::new(),
@@ -324,11 +324,7 @@ impl NonHertzSolver {
         if !mask.iter().any(|&m| m) {
             return Ok(0.0);
         }
-        let op = cached_operator(
-            &mut self.operators,
-            (nx, ny),
-            (self.dx_m, self.dy_m, self.contact_modulus_pa),
-        );
+        let op = self.operators.get((nx, ny));
         let ones = vec![1.0; nx * ny];
         let mut x = vec![0.0; nx * ny];
         solve_masked(op, &mask, &ones, &mut x, self.settings)?;
@@ -365,7 +361,11 @@ impl NonHertzSolver {
                 max_elements: self.max_elements.saturating_mul(m),
                 keep_pressure: self.keep_pressure,
                 warm: None,
-                operators: HashMap::new(),
+                operators: OperatorCache::new(
+                    self.dx_m / m as f64,
+                    self.dy_m,
+                    self.contact_modulus_pa,
+                ),
                 h: Vec::new(),
                 h_region: Vec::new(),
                 xs: Vec::new(),
@@ -539,11 +539,7 @@ impl NonHertzSolver {
         let mut p = vec![0.0; region.elements()];
         map_pressure(&state.pca, &state.pressure, region, &mut p);
         let mut u = vec![0.0; region.elements()];
-        let op = cached_operator(
-            &mut self.operators,
-            (region.nx, region.ny),
-            (self.dx_m, self.dy_m, self.contact_modulus_pa),
-        );
+        let op = self.operators.get((region.nx, region.ny));
         op.apply(&p, &mut u);
         let delta = state.approach_m;
         let h_min = self.h_region.iter().copied().fold(f64::INFINITY, f64::min);
@@ -581,13 +577,7 @@ impl NonHertzSolver {
         let area = self.dx_m * self.dy_m;
         match self.kind {
             SolverKind::ActiveSet => {
-                let table = InfluenceTable::new(
-                    pca.nx,
-                    pca.ny,
-                    self.dx_m,
-                    self.dy_m,
-                    self.contact_modulus_pa,
-                );
+                let table = self.operators.table(pca.nx, pca.ny);
                 solve_active_set(
                     &table,
                     &self.h,
@@ -598,11 +588,7 @@ impl NonHertzSolver {
                 )
             }
             SolverKind::Cg => {
-                let op = cached_operator(
-                    &mut self.operators,
-                    (pca.nx, pca.ny),
-                    (self.dx_m, self.dy_m, self.contact_modulus_pa),
-                );
+                let op = self.operators.get((pca.nx, pca.ny));
                 solve_cg(
                     op,
                     &self.h,
@@ -678,24 +664,4 @@ impl NonHertzSolver {
             }),
         }
     }
-}
-
-/// The FFT operator for an nx × ny grid of elements (dx, dy, contact modulus), built once
-/// per size and kept (the cache is emptied when a new size would take it beyond
-/// [`OPERATOR_CACHE_ELEMENTS`]).
-fn cached_operator(
-    operators: &mut HashMap<(usize, usize), FftInfluence>,
-    size: (usize, usize),
-    element: (f64, f64, f64),
-) -> &mut FftInfluence {
-    if !operators.contains_key(&size) {
-        let held: usize = operators.keys().map(|&(nx, ny)| nx * ny).sum();
-        if held + size.0 * size.1 > OPERATOR_CACHE_ELEMENTS {
-            operators.clear();
-        }
-    }
-    operators.entry(size).or_insert_with(|| {
-        let (dx, dy, modulus) = element;
-        FftInfluence::new(&InfluenceTable::new(size.0, size.1, dx, dy, modulus))
-    })
 }
