@@ -537,7 +537,7 @@ fn warm_solve_follows_the_load_out_of_the_loaded_box() {
 /// Asserted at 20, 50 and 100 um of approach: with the default refinement (x4 along x where
 /// a kink is in contact) the largest error over the kink positions is below 1 % on the
 /// 0.5 mm grid and 0.5 % on the 0.25 mm grid (measured 0.79 / 0.22 / 0.07 % and
-/// 0.25 / 0.05 / 0.02 %). Without it the 0.5 mm grid errs by 3.9 % at 20 um (asserted > 3 %):
+/// 0.25 / 0.05 / 0.02 %). Without it the 0.5 mm grid errs by about 4 % at 20 um (asserted > 3 %):
 /// the refinement, not the reference, closes the gap.
 #[test]
 fn flat_edge_force_error_over_kink_positions() {
@@ -551,9 +551,11 @@ fn flat_edge_force_error_over_kink_positions() {
         s.solve_approach(&h, approach).unwrap().force_n
     };
     let positions: Vec<f64> = (0..20).map(|k| -0.5 + 0.05 * k as f64).collect();
-    for (approach, measured_coarse, measured_fine) in
-        [(20e-6, 0.0079, 0.0025), (50e-6, 0.0022, 0.0005), (100e-6, 0.0007, 0.0002)]
-    {
+    for (approach, measured_coarse, measured_fine) in [
+        (20e-6, 0.0079, 0.0025),
+        (50e-6, 0.0022, 0.0005),
+        (100e-6, 0.0007, 0.0002),
+    ] {
         let reference = [0.0, 0.25, 0.5, 0.75]
             .iter()
             .map(|&f| force(0.0625e-3, f, approach, 1))

@@ -70,7 +70,10 @@ impl InfluenceTable {
     /// The table of an nx × ny grid with the same elements, copied from this one's leading
     /// block (nx, ny no larger than this table's).
     pub fn leading(&self, nx: usize, ny: usize) -> Self {
-        assert!(nx <= self.nx && ny <= self.ny, "leading block larger than the table");
+        assert!(
+            nx <= self.nx && ny <= self.ny,
+            "leading block larger than the table"
+        );
         let mut values_m_per_pa = Vec::with_capacity(nx * ny);
         for dj in 0..ny {
             values_m_per_pa.extend_from_slice(&self.row(dj)[..nx]);

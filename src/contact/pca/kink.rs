@@ -4,7 +4,7 @@
 //!
 //! Uniform-pressure elements with centre collocation resolve a smooth h to O(dx^2), but at a
 //! kink the force error is O(dx) and periodic in the kink's position in its element (up to
-//! 3.9 % at 20 um on 0.5 mm elements for the 50 mm fresh flat): the contact on the steep side
+//! 4.2 % at 20 um on 0.5 mm elements for the 50 mm fresh flat): the contact on the steep side
 //! is narrower than an element. The error depends on the element length across the kink
 //! line only, not on the width along it, so refining x alone by a factor m brings the
 //! error to that of the dx / m lattice.
@@ -16,7 +16,7 @@ use super::lattice::LatticeBox;
 /// jump s gives a second difference of at least s dx / 2 wherever it falls in its element;
 /// a smooth h of curvature kappa gives kappa dx^2, so with the wheel's 1/R = 2.2 1/m a
 /// 0.5 mm element sees 0.001 dx. The force error of an unrefined kink scales with s (up to
-/// 3.9 % at s = 0.054 and 20 um on 0.5 mm elements, 1.6 % on 0.25 mm), so a slope jump
+/// 4.2 % at s = 0.054 and 20 um on 0.5 mm elements, 1.6 % on 0.25 mm), so a slope jump
 /// below the limit errs by less than about 0.7 % and 0.3 %. The default run's worn flat
 /// stays below it (its largest, 0.007, at the patch's edge, moves the force by 0.04 %).
 pub(super) const KINK_SLOPE_JUMP: f64 = 0.01;
@@ -41,15 +41,16 @@ pub(super) fn kink_in_contact(b: &LatticeBox, h: &[f64], dx_m: f64, approach_m: 
         let jump = |i: usize| (row[i + 1] - 2.0 * row[i] + row[i - 1]).abs();
         (1..b.nx - 1).any(|i| {
             let d2 = jump(i);
+            if d2 <= limit || row[i - 1].min(row[i]).min(row[i + 1]) >= approach_m {
+                return false;
+            }
             let around = [i.checked_sub(2), Some(i + 2)]
                 .into_iter()
                 .flatten()
                 .filter(|&k| k >= 1 && k + 1 < b.nx)
                 .map(jump)
                 .fold(0.0f64, f64::max);
-            d2 > limit
-                && d2 > KINK_CONTRAST * around
-                && row[i - 1].min(row[i]).min(row[i + 1]) < approach_m
+            d2 > KINK_CONTRAST * around
         })
     })
 }
@@ -87,7 +88,10 @@ mod tests {
                 .iter()
                 .map(|&x| circle(x).max(0.054 * (x - shift)))
                 .collect();
-            assert!(kink_in_contact(&row_box(xs.len()), &flat, dx, 1.0), "shift {k}");
+            assert!(
+                kink_in_contact(&row_box(xs.len()), &flat, dx, 1.0),
+                "shift {k}"
+            );
             // The kink at x ~ 0 lies above an approach of -1 um only if h is shifted up.
             let lifted: Vec<f64> = flat.iter().map(|&v| v + 1e-3).collect();
             assert!(!kink_in_contact(&row_box(xs.len()), &lifted, dx, 0.5e-3));

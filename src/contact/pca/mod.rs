@@ -33,6 +33,12 @@
 //!    For a prescribed force the solved approach is compared with the estimate the region was
 //!    built for; if larger, it is rebuilt for it.
 //!
+//! 5. Kink refinement ([`kink`]): when the solution's interpenetration region holds a kink of
+//!    h across x (a flat's edge), the solve is repeated on a second solver whose lattice is
+//!    refined m times along x, and its solution returned; uniform elements err by O(dx) at a
+//!    kink, by an amount set by the element length across the kink line alone
+//!    (docs/numerics.md, section 5.3).
+//!
 //! Limitation: islands of interpenetration outside the search window, or (on a warm step)
 //! separated from the previous box by a region with h >= delta in every direction, are not
 //! seen. For the convex profile differences of smooth wheels and fresh flats (the maximum of
@@ -45,9 +51,7 @@ mod scan;
 mod warm;
 
 use super::active_set::solve_active_set;
-use super::cg_fft::{
-    CgWorkspace, GridOutcome, IterativeSettings, solve_cg, solve_masked,
-};
+use super::cg_fft::{CgWorkspace, GridOutcome, IterativeSettings, solve_cg, solve_masked};
 use super::{
     ContactError, ContactSolution, Load, Material, PressureField, ProfileDifference,
     contact_modulus_pa,
