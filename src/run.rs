@@ -125,6 +125,9 @@ pub struct ModelResults {
     pub eq14_max_difference_n: f64,
     /// Contact-law evaluations per time step (incl. run-in).
     pub law_evaluations_per_step: f64,
+    /// Non-Hertz contact solves repeated on the lattice refined at a kink of h (a fresh
+    /// flat's edge), incl. run-in; 0 for Hertz.
+    pub kink_refined_solves: usize,
     /// Headline figures (peak force, loss of contact, peak acceleration, ...).
     pub metrics: RunMetrics,
     /// One-third-octave spectra of contact force and rail acceleration over the window.
@@ -458,6 +461,7 @@ impl Prepared {
                 eq14_max_difference_n: eq14_difference(&eq14, &history),
                 law_evaluations_per_step: history.law_evaluations as f64
                     / history.steps.max(1) as f64,
+                kink_refined_solves: history.refined_solves,
                 metrics: RunMetrics::new(&history, layout, s.support.sleeper_spacing_m),
                 eq14_force_n: eq14,
                 history,

@@ -167,6 +167,18 @@ fn nonhertz_runs_over_a_fresh_flat() {
         assert_eq!(min, 0.0, "{}: no loss of contact", hist.model);
         assert!(peak(f) > 2.0 * f0, "{}: peak {} N", hist.model, peak(f));
     }
+    // The edges are kinks of h: the non-Hertz solves repeat on the refined lattice while an
+    // edge is in contact, from the wheel pivoting onto the leading edge to the patch leaving
+    // the trailing one after landing (measured 135 steps, 2.7 ms of the 23 ms simulated),
+    // and nowhere else; the Hertz law has no lattice.
+    assert_eq!(h[0].refined_solves, 0);
+    let refined = h[1].refined_solves;
+    eprintln!("refined solves {refined} of {} steps", h[1].steps);
+    assert!(
+        refined > 0 && 5 * refined < h[1].steps,
+        "{refined} of {}",
+        h[1].steps
+    );
 }
 
 /// A law's evaluations only: its steps are closed by the default scalar iteration on
@@ -207,6 +219,8 @@ fn series_coupled_nonhertz_step_matches_scalar_iteration() {
     let fmax = peak(&a.contact_force_n);
     assert!(fmax > 2.0 * f0, "the window must hold the impact: {fmax} N");
     assert_eq!(a.law_evaluations, a.steps, "one solve per step");
+    // The default worn flat is curvature-processed: no kink for the refinement at 0.5 mm.
+    assert_eq!(a.refined_solves, 0, "refined solves on the default map");
     let worst = a
         .contact_force_n
         .iter()

@@ -56,6 +56,8 @@ struct ModelSummary {
     eq14_max_difference_n: f64,
     /// Contact-law evaluations per time step (incl. run-in).
     law_evaluations_per_step: f64,
+    /// Non-Hertz solves repeated on the lattice refined at a kink of h (incl. run-in).
+    kink_refined_solves: usize,
     /// Sound power of one rail and its half sleepers (with `noise.enabled`).
     #[serde(skip_serializing_if = "Option::is_none")]
     noise: Option<NoiseSummary>,
@@ -255,6 +257,7 @@ impl ModelSummary {
             spectra: ModelSpectralSummary::from(&m.spectra),
             eq14_max_difference_n: m.eq14_max_difference_n,
             law_evaluations_per_step: m.law_evaluations_per_step,
+            kink_refined_solves: m.kink_refined_solves,
             noise: m.noise.as_ref().zip(noise).map(|(r, info)| {
                 NoiseSummary::new(r, baseline.and_then(|b| b.noise.as_ref()), info, passby)
             }),

@@ -36,6 +36,11 @@ pub trait ContactLaw {
     fn patch(&self) -> Option<PatchSize> {
         None
     }
+    /// Contact solves so far that were repeated on a lattice refined at a kink of h (the
+    /// non-Hertz law, [`crate::contact::NonHertzSolver::refined_solves`]). Default: 0.
+    fn refined_solves(&self) -> usize {
+        0
+    }
     /// Close a time step: the force F >= 0 with F = f(delta_pred - c F), delta_pred the
     /// approach without a new force and c the wheel/track compliance over the step
     /// ([`super::coupling`]). `guess_n` starts the iteration and `tolerance_n` is the accepted

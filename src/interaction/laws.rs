@@ -242,6 +242,10 @@ impl ContactLaw for NonHertzLaw<'_> {
     fn patch(&self) -> Option<PatchSize> {
         Some(self.patch)
     }
+
+    fn refined_solves(&self) -> usize {
+        self.solver.refined_solves()
+    }
 }
 
 impl NonHertzLaw<'_> {

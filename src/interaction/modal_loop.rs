@@ -114,6 +114,9 @@ pub struct History {
     pub patch: Vec<PatchSize>,
     /// Contact-law evaluations over the whole run (incl. run-in).
     pub law_evaluations: usize,
+    /// Contact solves repeated on a lattice refined at a kink of h (non-Hertz law), over the
+    /// whole run (incl. run-in).
+    pub refined_solves: usize,
     /// Steps over the whole run (incl. run-in).
     pub steps: usize,
 }
@@ -166,6 +169,7 @@ pub fn simulate(
     let mut previous_force = f0;
 
     let window = layout.steps - layout.window_first_step + 1;
+    let refined_before = law.refined_solves();
     let mut hist = History {
         model: law.name().to_string(),
         steps: layout.steps,
@@ -249,5 +253,6 @@ pub fn simulate(
         }
         progress(n + 1);
     }
+    hist.refined_solves = law.refined_solves() - refined_before;
     Ok(hist)
 }

@@ -90,6 +90,7 @@ pub fn simulate(
     let mut force = f0;
     let mut previous_force = f0;
 
+    let refined_before = law.refined_solves();
     let mut hist = History {
         model: law.name().to_string(),
         steps: layout.steps,
@@ -159,5 +160,6 @@ pub fn simulate(
             hist.rail_acceleration_m_s2.push(acc_pt.interpolate(&a));
         }
     }
+    hist.refined_solves = law.refined_solves() - refined_before;
     Ok(hist)
 }

@@ -125,6 +125,8 @@ pub struct NonHertzSolver {
     refined: Option<Box<NonHertzSolver>>,
     /// Whether the last solution came from `refined`.
     last_refined: bool,
+    /// Solves repeated on the refined lattice since construction.
+    refined_solves: usize,
 }
 
 impl NonHertzSolver {
@@ -175,6 +177,7 @@ impl NonHertzSolver {
             kink_refinement: DEFAULT_KINK_REFINEMENT,
             refined: None,
             last_refined: false,
+            refined_solves: 0,
         })
     }
 
@@ -223,6 +226,12 @@ impl NonHertzSolver {
             r.warm = None;
         }
         self.last_refined = false;
+    }
+
+    /// Solves repeated on the refined lattice of a kink
+    /// ([`NonHertzSolver::set_kink_refinement`]) since the solver was made.
+    pub fn refined_solves(&self) -> usize {
+        self.refined_solves
     }
 
     /// Element size (dx, dy) in m.
@@ -378,6 +387,7 @@ impl NonHertzSolver {
                 kink_refinement: 1,
                 refined: None,
                 last_refined: false,
+                refined_solves: 0,
             })
         });
         // A refined state from an earlier kink passage is stale: start from the coarse
@@ -386,6 +396,7 @@ impl NonHertzSolver {
             fine.warm = None;
         }
         self.last_refined = true;
+        self.refined_solves += 1;
         let mut sol = fine.solve_lattice(h, load, coarse.approach_m)?;
         sol.iterations += coarse.iterations;
         Ok(sol)
