@@ -16,7 +16,7 @@ pub mod receptance;
 pub use assembly::{RailPoint, TrackModel};
 pub use cache::{CacheStatus, cache_key};
 pub use modal::ModalBasis;
-pub use receptance::{forced_response_direct, receptance_direct, receptance_direct_multi};
+pub use receptance::{receptance_direct, receptance_direct_multi};
 
 use crate::scenario::ScenarioError;
 

@@ -67,38 +67,12 @@ pub fn transfer_receptance_direct(
     )
 }
 
-/// Forced response of every DOF to a unit force at `x_force_m`: for each frequency f in Hz,
-/// u(f) = D(omega)^{-1} e_F (m/N; e_F distributes the force with the element's shape
-/// functions), handed to `reduce(index, f, u)` whose value is collected in frequency order.
-/// One LU per frequency, frequencies in parallel; the full vector is never kept, so memory
-/// stays at one solution per thread whatever the track length.
-pub fn forced_response_direct<T, R>(
-    track: &TrackModel,
-    x_force_m: f64,
-    freqs_hz: &[f64],
-    reduce: R,
-) -> Result<Vec<T>, TrackError>
-where
-    T: Send,
-    R: Fn(usize, f64, &[c64]) -> T + Sync,
-{
-    let params = faer::sparse::linalg::lu::LuSymbolicParams {
-        supernodal_flop_ratio_threshold:
-            faer::sparse::linalg::SupernodalThreshold::FORCE_SIMPLICIAL,
-        ..Default::default()
-    };
-    let n = track.n_dof();
-    per_frequency(track, params, &[x_force_m], freqs_hz, |index, f, rhs| {
-        let col: Vec<c64> = (0..n).map(|i| rhs[(i, 0)]).collect();
-        reduce(index, f, &col)
-    })
-}
-
 /// Forced response of every DOF to unit forces at each of `xs_force_m`: for each frequency,
 /// the n_dof x len(xs) matrix U(f) = D(omega)^{-1} [e_F1 .. e_Fn] (m/N, one column per force,
 /// each spread with the element's shape functions), handed to `reduce(index, f, U)`. One LU
-/// per frequency (as [`forced_response_direct`]); the extra forces cost one forward and back
-/// substitution each.
+/// per frequency, frequencies in parallel; the extra forces cost one forward and back
+/// substitution each, and the solutions are never kept beyond `reduce`, so memory stays at
+/// one frequency's per thread whatever the track length.
 pub fn forced_response_direct_multi<T, R>(
     track: &TrackModel,
     xs_force_m: &[f64],
