@@ -158,36 +158,57 @@ impl NonHertzSolver {
                 "a positive tolerance and at least one iteration",
             ));
         }
-        Ok(Self {
+        Ok(Self::on_lattice(
             dx_m,
             dy_m,
-            contact_modulus_pa: contact_modulus_pa(wheel, rail),
+            contact_modulus_pa(wheel, rail),
+            kind,
+            settings,
+            window,
+            DEFAULT_KINK_REFINEMENT,
+        ))
+    }
+
+    /// A solver with elements dx × dy of contact modulus E* (Pa), checked by the caller.
+    fn on_lattice(
+        dx_m: f64,
+        dy_m: f64,
+        contact_modulus_pa: f64,
+        kind: SolverKind,
+        settings: IterativeSettings,
+        window: SearchWindow,
+        kink_refinement: usize,
+    ) -> Self {
+        Self {
+            dx_m,
+            dy_m,
+            contact_modulus_pa,
             kind,
             settings,
             window,
             max_elements: 1 << 20,
             keep_pressure: false,
             warm: None,
-            operators: OperatorCache::new(dx_m, dy_m, contact_modulus_pa(wheel, rail)),
+            operators: OperatorCache::new(dx_m, dy_m, contact_modulus_pa),
             h: Vec::new(),
             h_region: Vec::new(),
             xs: Vec::new(),
             ys: Vec::new(),
             workspace: CgWorkspace::new(),
-            kink_refinement: DEFAULT_KINK_REFINEMENT,
+            kink_refinement,
             refined: None,
             last_refined: false,
             refined_solves: 0,
-        })
+        }
     }
 
     /// Refinement factor m (>= 1; 1 switches it off) along x for a solve whose
     /// interpenetration region holds a kink of h across x (a slope jump above 0.01 per
-    /// element standing out from the curvature around it, such as a fresh flat's edge): the solve is repeated on a lattice of
-    /// dx / m × dy elements and its solution returned. Uniform-pressure elements err by O(dx)
-    /// at a kink and by O(dx^2) elsewhere, and the kink's error depends on the element
-    /// length across the kink line only (docs/numerics.md, section 5.3). Default
-    /// [`DEFAULT_KINK_REFINEMENT`].
+    /// element standing out from the curvature around it, such as a fresh flat's edge): the
+    /// solve is repeated on a lattice of dx / m × dy elements and its solution returned.
+    /// Uniform-pressure elements err by O(dx) at a kink and by O(dx^2) elsewhere, and the
+    /// kink's error depends on the element length across the kink line only
+    /// (docs/numerics.md, section 5.3). Default [`DEFAULT_KINK_REFINEMENT`].
     pub fn set_kink_refinement(&mut self, factor: usize) -> Result<(), ContactError> {
         if factor == 0 {
             return Err(ContactError::invalid(
@@ -364,31 +385,18 @@ impl NonHertzSolver {
         }
         let m = self.kink_refinement;
         let fine = self.refined.get_or_insert_with(|| {
-            Box::new(Self {
-                dx_m: self.dx_m / m as f64,
-                dy_m: self.dy_m,
-                contact_modulus_pa: self.contact_modulus_pa,
-                kind: self.kind,
-                settings: self.settings,
-                window: self.window,
-                max_elements: self.max_elements.saturating_mul(m),
-                keep_pressure: self.keep_pressure,
-                warm: None,
-                operators: OperatorCache::new(
-                    self.dx_m / m as f64,
-                    self.dy_m,
-                    self.contact_modulus_pa,
-                ),
-                h: Vec::new(),
-                h_region: Vec::new(),
-                xs: Vec::new(),
-                ys: Vec::new(),
-                workspace: CgWorkspace::new(),
-                kink_refinement: 1,
-                refined: None,
-                last_refined: false,
-                refined_solves: 0,
-            })
+            let mut fine = Self::on_lattice(
+                self.dx_m / m as f64,
+                self.dy_m,
+                self.contact_modulus_pa,
+                self.kind,
+                self.settings,
+                self.window,
+                1,
+            );
+            fine.max_elements = self.max_elements.saturating_mul(m);
+            fine.keep_pressure = self.keep_pressure;
+            Box::new(fine)
         });
         // A refined state from an earlier kink passage is stale: start from the coarse
         // solution's approach instead.
