@@ -534,11 +534,14 @@ fn warm_solve_follows_the_load_out_of_the_loaded_box() {
 /// kink error is periodic in f with a mean near zero: on that grid the four positions span
 /// +-0.2 %, and their mean agrees with the same mean on a 0.03125 mm grid within 0.02 %).
 ///
-/// Asserted at 20, 50 and 100 um of approach: with the default refinement (x4 along x where
-/// a kink is in contact) the largest error over the kink positions is below 1 % on the
-/// 0.5 mm grid and 0.5 % on the 0.25 mm grid (measured 0.79 / 0.22 / 0.07 % and
-/// 0.25 / 0.05 / 0.02 %). Without it the 0.5 mm grid errs by about 4 % at 20 um (asserted > 3 %):
-/// the refinement, not the reference, closes the gap.
+/// Asserted at 20, 50 and 100 um of approach: with the default refinement (along x by
+/// m = ceil(r / 0.2), at most 4, where a kink of ratio r = s dx / d is in contact) the largest
+/// error over the kink positions is below 1 % on the 0.5 mm grid and 0.5 % on the 0.25 mm
+/// grid (measured 0.79 / 0.33 / 0.21 % and 0.25 / 0.17 / 0.20 %), and below 0.5 % wherever
+/// the factor is not capped (all but 20 um on 0.5 mm: r = 1.35 would take m = 7; the bound
+/// of r <= 0.2 is 0.38-0.43 % over the kink positions, docs/numerics.md section 5.3). Without
+/// refinement the 0.5 mm grid errs by about 4 % at 20 um (asserted > 3 %): the refinement, not
+/// the reference, closes the gap.
 #[test]
 fn flat_edge_force_error_over_kink_positions() {
     let theta0 = (0.025 / R_WHEEL).asin();
@@ -553,8 +556,8 @@ fn flat_edge_force_error_over_kink_positions() {
     let positions: Vec<f64> = (0..20).map(|k| -0.5 + 0.05 * k as f64).collect();
     for (approach, measured_coarse, measured_fine) in [
         (20e-6, 0.0079, 0.0025),
-        (50e-6, 0.0022, 0.0005),
-        (100e-6, 0.0007, 0.0002),
+        (50e-6, 0.0033, 0.0017),
+        (100e-6, 0.0021, 0.0020),
     ] {
         let reference = [0.0, 0.25, 0.5, 0.75]
             .iter()
@@ -576,6 +579,9 @@ fn flat_edge_force_error_over_kink_positions() {
         );
         assert!(coarse < 0.01, "0.5 mm: {coarse}");
         assert!(fine < 0.005, "0.25 mm: {fine}");
+        if approach > 20e-6 {
+            assert!(coarse < 0.005, "0.5 mm, factor not capped: {coarse}");
+        }
         if approach == 20e-6 {
             let unrefined = envelope(0.5e-3, 1);
             assert!(unrefined > 0.03, "unrefined 0.5 mm: {unrefined}");

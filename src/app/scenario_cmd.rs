@@ -255,7 +255,7 @@ const KEY_NOTES: &[(&str, &str)] = &[
     ),
     (
         "contact.nonhertz.kink_refinement",
-        "refinement along x of a solve with a kink of h in contact (1: none)",
+        "largest refinement along x of a solve with a kink of h in contact (1: none)",
     ),
     ("simulation.time_step_s", "time step h, s"),
     (

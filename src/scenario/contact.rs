@@ -53,10 +53,11 @@ pub struct NonHertzConfig {
     pub search_half_length_m: f64,
     /// Half width across the rail (y) in m of that window.
     pub search_half_width_m: f64,
-    /// Refinement factor along x (1: none) of a solve whose interpenetration region holds a
-    /// kink of the profile difference across x, such as a fresh flat's edge: that solve is
-    /// repeated on elements element_length_m / kink_refinement long (docs/numerics.md,
-    /// section 5.3).
+    /// Largest refinement factor along x (1: none) of a solve whose interpenetration region
+    /// holds a kink of the profile difference across x, such as a fresh flat's edge: that
+    /// solve is repeated on elements element_length_m / m long, m = ceil(r / 0.2) for the
+    /// kink ratio r = s dx / d (slope jump s, interpenetration d at the kink), at most
+    /// kink_refinement (docs/numerics.md, section 5.3).
     pub kink_refinement: usize,
 }
 

@@ -36,8 +36,10 @@
 //! 5. Kink refinement ([`kink`]): when the solution's interpenetration region holds a kink of
 //!    h across x (a flat's edge), the solve is repeated on a second solver whose lattice is
 //!    refined m times along x, and its solution returned; uniform elements err by O(dx) at a
-//!    kink, by an amount set by the element length across the kink line alone
-//!    (docs/numerics.md, section 5.3).
+//!    kink, by an amount set by the kink ratio r = s dx / d alone (slope jump s,
+//!    interpenetration d at the kink), so m = ceil(r / 0.2), at most the set factor
+//!    (docs/numerics.md, section 5.3). While the factor stays the same, the next steps are
+//!    solved on the refined lattice directly.
 //!
 //! Limitation: islands of interpenetration outside the search window, or (on a warm step)
 //! separated from the previous box by a region with h >= delta in every direction, are not
@@ -93,10 +95,10 @@ const OPERATOR_CACHE_ELEMENTS: usize = 1 << 21;
 const MARGIN: i64 = 2;
 /// Enlargement rounds before giving up.
 const MAX_ROUNDS: usize = 60;
-/// Default refinement along x of a solve whose interpenetration region holds a kink of h
-/// ([`NonHertzSolver::set_kink_refinement`]): 4 brings the fresh flat's edge within 0.8 % on
-/// 0.5 mm elements and 0.25 % on 0.25 mm from 20 um of approach (docs/numerics.md, section
-/// 5.3).
+/// Default largest refinement along x of a solve whose interpenetration region holds a kink
+/// of h ([`NonHertzSolver::set_kink_refinement`]): 4 brings the fresh flat's edge within
+/// 0.8 % on 0.5 mm elements and 0.25 % on 0.25 mm from 20 um of approach (docs/numerics.md,
+/// section 5.3).
 pub const DEFAULT_KINK_REFINEMENT: usize = 4;
 
 /// Non-Hertzian contact solver (paper section 4): influence coefficients on an adaptive PCA,
@@ -119,12 +121,12 @@ pub struct NonHertzSolver {
     xs: Vec<f64>,
     ys: Vec<f64>,
     workspace: CgWorkspace,
-    /// Refinement factor m along x at a kink (1: none).
+    /// Largest refinement factor along x at a kink (1: none).
     kink_refinement: usize,
-    /// The solver on the dx / m × dy lattice, built at the first kink.
-    refined: Option<Box<NonHertzSolver>>,
-    /// Whether the last solution came from `refined`.
-    last_refined: bool,
+    /// The solvers on the dx / m × dy lattices (m, solver), each built at its first kink.
+    refined: Vec<(usize, Box<NonHertzSolver>)>,
+    /// The factor m of the refined solver the last solution came from, if any.
+    last_refined: Option<usize>,
     /// Solves repeated on the refined lattice since construction.
     refined_solves: usize,
 }
@@ -196,19 +198,20 @@ impl NonHertzSolver {
             ys: Vec::new(),
             workspace: CgWorkspace::new(),
             kink_refinement,
-            refined: None,
-            last_refined: false,
+            refined: Vec::new(),
+            last_refined: None,
             refined_solves: 0,
         }
     }
 
-    /// Refinement factor m (>= 1; 1 switches it off) along x for a solve whose
+    /// Largest refinement factor (>= 1; 1 switches it off) along x for a solve whose
     /// interpenetration region holds a kink of h across x (a slope jump above 0.01 per
     /// element standing out from the curvature around it, such as a fresh flat's edge): the
-    /// solve is repeated on a lattice of dx / m × dy elements and its solution returned.
-    /// Uniform-pressure elements err by O(dx) at a kink and by O(dx^2) elsewhere, and the
-    /// kink's error depends on the element length across the kink line only
-    /// (docs/numerics.md, section 5.3). Default [`DEFAULT_KINK_REFINEMENT`].
+    /// solve is repeated on a lattice of dx / m × dy elements and its solution returned, with
+    /// m = ceil(r / 0.2) for the kink ratio r = s dx / d (slope jump s, interpenetration d at
+    /// the kink), at most `factor`. Uniform-pressure elements err by O(dx) at a kink and by
+    /// O(dx^2) elsewhere, and the kink's error is a function of r alone, about 0.4 % at most
+    /// for r <= 0.2 (docs/numerics.md, section 5.3). Default [`DEFAULT_KINK_REFINEMENT`].
     pub fn set_kink_refinement(&mut self, factor: usize) -> Result<(), ContactError> {
         if factor == 0 {
             return Err(ContactError::invalid(
@@ -218,35 +221,35 @@ impl NonHertzSolver {
             ));
         }
         self.kink_refinement = factor;
-        self.refined = None;
-        self.last_refined = false;
+        self.refined.clear();
+        self.last_refined = None;
         Ok(())
     }
 
     /// Return the pressure field with each solution (off by default).
     pub fn set_keep_pressure(&mut self, keep: bool) {
         self.keep_pressure = keep;
-        if let Some(r) = &mut self.refined {
+        for (_, r) in &mut self.refined {
             r.keep_pressure = keep;
         }
     }
 
     /// Limit on the number of PCA elements (default 2^20); a larger PCA is an error.
-    /// The refined lattice of a kink may hold up to m times as many.
+    /// A lattice refined m times at a kink may hold up to m times as many.
     pub fn set_max_elements(&mut self, max_elements: usize) {
         self.max_elements = max_elements;
-        if let Some(r) = &mut self.refined {
-            r.max_elements = max_elements.saturating_mul(self.kink_refinement);
+        for (m, r) in &mut self.refined {
+            r.max_elements = max_elements.saturating_mul(*m);
         }
     }
 
     /// Forget the previous solution: the next solve starts cold.
     pub fn reset_warm_start(&mut self) {
         self.warm = None;
-        if let Some(r) = &mut self.refined {
+        for (_, r) in &mut self.refined {
             r.warm = None;
         }
-        self.last_refined = false;
+        self.last_refined = None;
     }
 
     /// Solves repeated on the refined lattice of a kink
@@ -345,8 +348,8 @@ impl NonHertzSolver {
     /// discrete force while no element enters or leaves contact. 0 without a previous
     /// contact solution.
     pub fn stiffness_n_per_m(&mut self) -> Result<f64, ContactError> {
-        if self.last_refined
-            && let Some(r) = &mut self.refined
+        if let Some(m) = self.last_refined
+            && let Some((_, r)) = self.refined.iter_mut().find(|(f, _)| *f == m)
         {
             return r.stiffness_n_per_m();
         }
@@ -366,48 +369,111 @@ impl NonHertzSolver {
     }
 
     /// Solve for `load` on this lattice and, when the solution's interpenetration region
-    /// holds a kink of h across x, again on the refined lattice (whose solution is returned,
-    /// with the iterations of both).
+    /// holds a kink of h across x with a ratio r above [`kink::KINK_RATIO_LIMIT`], again on
+    /// the lattice refined m = ceil(r / limit) times (at most the set factor), whose solution
+    /// is returned with the iterations of both.
     fn solve(
         &mut self,
         h: &dyn ProfileDifference,
         load: Load,
         estimate_m: f64,
     ) -> Result<ContactSolution, ContactError> {
+        if let Some(sol) = self.solve_refined_streak(h, load, estimate_m)? {
+            return Ok(sol);
+        }
         let coarse = self.solve_lattice(h, load, estimate_m)?;
-        let kink = self.kink_refinement > 1
-            && self.warm.as_ref().is_some_and(|w| {
-                kink::kink_in_contact(&w.region, &self.h_region, self.dx_m, w.approach_m)
-            });
-        if !kink {
-            self.last_refined = false;
+        let ratio = if self.kink_refinement > 1 {
+            self.warm
+                .as_ref()
+                .and_then(|w| kink::kink_ratio(&w.region, &self.h_region, self.dx_m, w.approach_m))
+        } else {
+            None
+        };
+        let m = ratio.map_or(1, |r| kink::refinement_factor(r, self.kink_refinement));
+        if m <= 1 {
+            self.last_refined = None;
             return Ok(coarse);
         }
-        let m = self.kink_refinement;
-        let fine = self.refined.get_or_insert_with(|| {
-            let mut fine = Self::on_lattice(
-                self.dx_m / m as f64,
-                self.dy_m,
-                self.contact_modulus_pa,
-                self.kind,
-                self.settings,
-                self.window,
-                1,
-            );
-            fine.max_elements = self.max_elements.saturating_mul(m);
-            fine.keep_pressure = self.keep_pressure;
-            Box::new(fine)
-        });
-        // A refined state from an earlier kink passage is stale: start from the coarse
-        // solution's approach instead.
-        if !self.last_refined {
+        let index = match self.refined.iter().position(|(f, _)| *f == m) {
+            Some(k) => k,
+            None => {
+                let mut fine = Self::on_lattice(
+                    self.dx_m / m as f64,
+                    self.dy_m,
+                    self.contact_modulus_pa,
+                    self.kind,
+                    self.settings,
+                    self.window,
+                    1,
+                );
+                fine.max_elements = self.max_elements.saturating_mul(m);
+                fine.keep_pressure = self.keep_pressure;
+                self.refined.push((m, Box::new(fine)));
+                self.refined.len() - 1
+            }
+        };
+        let fine = &mut self.refined[index].1;
+        // A state of this lattice from an earlier step that was not refined m times is stale:
+        // start from the coarse solution's approach instead.
+        if self.last_refined != Some(m) {
             fine.warm = None;
         }
-        self.last_refined = true;
+        self.last_refined = Some(m);
         self.refined_solves += 1;
         let mut sol = fine.solve_lattice(h, load, coarse.approach_m)?;
         sol.iterations += coarse.iterations;
         Ok(sol)
+    }
+
+    /// A step after one refined m times: solved on the m-times lattice directly (warm), and
+    /// its factor checked on this lattice, with h sampled over the refined region and the
+    /// refined approach (the kink ratio does not depend on the lattice it is sampled on).
+    /// The solution when the factor is still m; `None` (and this lattice starts cold) when it
+    /// changed, for the caller to solve the step afresh. Saves the unrefined solve of every
+    /// refined step but the first of a passage.
+    fn solve_refined_streak(
+        &mut self,
+        h: &dyn ProfileDifference,
+        load: Load,
+        estimate_m: f64,
+    ) -> Result<Option<ContactSolution>, ContactError> {
+        let Some(m) = self.last_refined else {
+            return Ok(None);
+        };
+        let Some(index) = self.refined.iter().position(|(f, _)| *f == m) else {
+            return Ok(None);
+        };
+        // This lattice's state is from before the passage: the next solve on it starts cold.
+        self.warm = None;
+        self.last_refined = None;
+        let fine = &mut self.refined[index].1;
+        let estimate = match (load, &fine.warm) {
+            (Load::Force(_), Some(w)) => w.approach_m,
+            _ => estimate_m,
+        };
+        let sol = fine.solve_lattice(h, load, estimate)?;
+        let Some(w) = &fine.warm else {
+            // No contact: nothing to refine.
+            return Ok(Some(sol));
+        };
+        let m_i = m as i64;
+        let i0 = w.region.i0.div_euclid(m_i) - MARGIN;
+        let i1 = (w.region.i0 + w.region.nx as i64).div_euclid(m_i) + 1 + MARGIN;
+        let coarse_box = LatticeBox {
+            i0,
+            j0: w.region.j0,
+            nx: (i1 - i0) as usize,
+            ny: w.region.ny,
+        };
+        self.sample(h, &coarse_box)?;
+        let ratio = kink::kink_ratio(&coarse_box, &self.h, self.dx_m, sol.approach_m);
+        let factor = ratio.map_or(1, |r| kink::refinement_factor(r, self.kink_refinement));
+        if factor != m {
+            return Ok(None);
+        }
+        self.last_refined = Some(m);
+        self.refined_solves += 1;
+        Ok(Some(sol))
     }
 
     /// Solve for `load` on this lattice, the first region fitted to the approach `estimate_m`.
