@@ -167,10 +167,11 @@ fn nonhertz_runs_over_a_fresh_flat() {
         assert_eq!(min, 0.0, "{}: no loss of contact", hist.model);
         assert!(peak(f) > 2.0 * f0, "{}: peak {} N", hist.model, peak(f));
     }
-    // The edges are kinks of h: the non-Hertz solves repeat on the refined lattice while an
-    // edge is in contact, from the wheel pivoting onto the leading edge to the patch leaving
-    // the trailing one after landing (measured 135 steps, 2.7 ms of the 23 ms simulated),
-    // and nowhere else; the Hertz law has no lattice.
+    // The edges are kinks of h: the non-Hertz solves repeat on a refined lattice while an
+    // edge is in contact with a kink ratio r = s dx / d above 0.2, from the wheel pivoting
+    // onto the leading edge to the patch leaving the trailing one after landing (measured
+    // 112 steps of 1158; 135 with every edge contact refined), and nowhere else; the Hertz
+    // law has no lattice.
     assert_eq!(h[0].refined_solves, 0);
     let refined = h[1].refined_solves;
     eprintln!("refined solves {refined} of {} steps", h[1].steps);

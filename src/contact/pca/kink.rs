@@ -227,4 +227,16 @@ mod tests {
             .collect();
         assert_eq!(kink_ratio(&b, &rising, dx, -1e-7), Some(f64::INFINITY));
     }
+
+    /// m = ceil(r / 0.2) between 1 and the largest factor: none at r <= 0.2, the largest for
+    /// an infinite ratio (a kink beside the interpenetration).
+    #[test]
+    fn refinement_factor_brings_the_ratio_below_the_limit() {
+        for (r, m) in [(0.0, 1), (0.2, 1), (0.21, 2), (0.54, 3), (0.8, 4), (1.35, 4)] {
+            assert_eq!(refinement_factor(r, 4), m, "r = {r}");
+        }
+        assert_eq!(refinement_factor(1.35, 16), 7);
+        assert_eq!(refinement_factor(f64::INFINITY, 4), 4);
+        assert_eq!(refinement_factor(0.5, 1), 1);
+    }
 }
