@@ -170,7 +170,7 @@ fn nonhertz_runs_over_a_fresh_flat() {
     // The edges are kinks of h: the non-Hertz solves repeat on a refined lattice while an
     // edge is in contact with a kink ratio r = s dx / d above 0.2, from the wheel pivoting
     // onto the leading edge to the patch leaving the trailing one after landing (measured
-    // 112 steps of 1158; 135 with every edge contact refined), and nowhere else; the Hertz
+    // 120 steps of 1158; 135 with every edge contact refined), and nowhere else; the Hertz
     // law has no lattice.
     assert_eq!(h[0].refined_solves, 0);
     let refined = h[1].refined_solves;

@@ -232,7 +232,14 @@ mod tests {
     /// an infinite ratio (a kink beside the interpenetration).
     #[test]
     fn refinement_factor_brings_the_ratio_below_the_limit() {
-        for (r, m) in [(0.0, 1), (0.2, 1), (0.21, 2), (0.54, 3), (0.8, 4), (1.35, 4)] {
+        for (r, m) in [
+            (0.0, 1),
+            (0.2, 1),
+            (0.21, 2),
+            (0.54, 3),
+            (0.8, 4),
+            (1.35, 4),
+        ] {
             assert_eq!(refinement_factor(r, 4), m, "r = {r}");
         }
         assert_eq!(refinement_factor(1.35, 16), 7);
