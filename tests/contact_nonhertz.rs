@@ -5,8 +5,8 @@
 use railimpact::contact::SolverKind;
 use railimpact::contact::cg_fft::IterativeSettings;
 use railimpact::contact::{
-    ContactSolution, HertzContact, Material, NonHertzSolver, PrincipalRadii, SearchWindow,
-    first_touch,
+    ContactSolution, DEFAULT_KINK_RATIO_LIMIT, HertzContact, Material, NonHertzSolver,
+    PrincipalRadii, SearchWindow, first_touch,
 };
 use railimpact::geometry::{ContactGeometry, RotatedWheel};
 
@@ -545,13 +545,17 @@ fn warm_solve_follows_the_load_out_of_the_loaded_box() {
 #[test]
 fn flat_edge_force_error_over_kink_positions() {
     let theta0 = (0.025 / R_WHEEL).asin();
-    let force = |dx: f64, f: f64, approach: f64, refinement: usize| {
+    let force_limited = |dx: f64, f: f64, approach: f64, refinement: usize, limit: f64| {
         let base = fresh_flat(-theta0);
         let shift = f * dx;
         let h = move |x: f64, y: f64| base(x - shift, y);
         let mut s = solver(dx, dx, SolverKind::Cg);
         s.set_kink_refinement(refinement).unwrap();
+        s.set_kink_ratio_limit(limit).unwrap();
         s.solve_approach(&h, approach).unwrap().force_n
+    };
+    let force = |dx: f64, f: f64, approach: f64, refinement: usize| {
+        force_limited(dx, f, approach, refinement, DEFAULT_KINK_RATIO_LIMIT)
     };
     let positions: Vec<f64> = (0..20).map(|k| -0.5 + 0.05 * k as f64).collect();
     for (approach, measured_coarse, measured_fine) in [
@@ -585,6 +589,16 @@ fn flat_edge_force_error_over_kink_positions() {
         if approach == 20e-6 {
             let unrefined = envelope(0.5e-3, 1);
             assert!(unrefined > 0.03, "unrefined 0.5 mm: {unrefined}");
+        }
+        if approach == 100e-6 {
+            // r = 0.27 on 0.5 mm: m = 2 by default; a limit of 0.05 takes the largest
+            // factor, 4, and the error of r = 0.068 (measured 0.07 % over forty positions).
+            let tighter = positions
+                .iter()
+                .map(|&f| (force_limited(0.5e-3, f, approach, 4, 0.05) / reference - 1.0).abs())
+                .fold(0.0f64, f64::max);
+            eprintln!("100 um, 0.5 mm, kink_ratio_limit 0.05: largest error {tighter:.4}");
+            assert!(tighter < 0.001 && tighter < coarse, "{tighter} vs {coarse}");
         }
     }
 }

@@ -60,6 +60,14 @@ fn bad_values_name_their_key() {
             "[contact.nonhertz]\nmax_iterations = 0",
             "contact.nonhertz.max_iterations",
         ),
+        (
+            "[contact.nonhertz]\nkink_refinement = 0",
+            "contact.nonhertz.kink_refinement",
+        ),
+        (
+            "[contact.nonhertz]\nkink_ratio_limit = 0.0",
+            "contact.nonhertz.kink_ratio_limit",
+        ),
         ("[signal]\nband_max_hz = 10.0", "signal.band_max_hz"),
     ];
     for (toml, key) in cases {

@@ -257,6 +257,10 @@ const KEY_NOTES: &[(&str, &str)] = &[
         "contact.nonhertz.kink_refinement",
         "largest refinement along x of a solve with a kink of h in contact (1: none)",
     ),
+    (
+        "contact.nonhertz.kink_ratio_limit",
+        "largest kink ratio s dx / d left unrefined (error ~0.4 % at 0.2)",
+    ),
     ("simulation.time_step_s", "time step h, s"),
     (
         "simulation.revolutions",

@@ -24,7 +24,9 @@ pub mod pca;
 
 pub use first_touch::{FirstTouch, first_touch};
 pub use hertz::{HertzContact, PrincipalRadii};
-pub use pca::{DEFAULT_KINK_REFINEMENT, NonHertzSolver, SearchWindow, SolverKind};
+pub use pca::{
+    DEFAULT_KINK_RATIO_LIMIT, DEFAULT_KINK_REFINEMENT, NonHertzSolver, SearchWindow, SolverKind,
+};
 
 /// The undeformed profile difference between wheel and rail (paper eq. 12): the solver's
 /// geometric input.
@@ -272,6 +274,7 @@ impl NonHertzSolver {
             },
         )?;
         solver.set_kink_refinement(c.kink_refinement)?;
+        solver.set_kink_ratio_limit(c.kink_ratio_limit)?;
         Ok(solver)
     }
 }

@@ -59,6 +59,11 @@ pub struct NonHertzConfig {
     /// kink ratio r = s dx / d (slope jump s, interpenetration d at the kink), at most
     /// kink_refinement (docs/numerics.md, section 5.3).
     pub kink_refinement: usize,
+    /// Largest kink ratio r = s dx / d left unrefined (0 < r <= 10): a kink of ratio r is
+    /// refined m = ceil(r / kink_ratio_limit) times, at most kink_refinement; the force error
+    /// at a kink is about 0.4 % at r = 0.2 (the default), 0.2 % at 0.135 (docs/numerics.md,
+    /// section 5.3).
+    pub kink_ratio_limit: f64,
 }
 
 impl Default for NonHertzConfig {
@@ -72,6 +77,7 @@ impl Default for NonHertzConfig {
             search_half_length_m: 0.04,
             search_half_width_m: 0.015,
             kink_refinement: crate::contact::DEFAULT_KINK_REFINEMENT,
+            kink_ratio_limit: crate::contact::DEFAULT_KINK_RATIO_LIMIT,
         }
     }
 }
@@ -151,6 +157,13 @@ impl ContactConfig {
                 "contact.nonhertz.kink_refinement",
                 n.kink_refinement,
                 "an integer from 1 (no refinement) to 16",
+            ));
+        }
+        if !(n.kink_ratio_limit > 0.0 && n.kink_ratio_limit <= 10.0) {
+            return Err(ScenarioError::invalid(
+                "contact.nonhertz.kink_ratio_limit",
+                n.kink_ratio_limit,
+                "a ratio > 0 and <= 10 (the kink ratio s dx / d left unrefined; 0.2 gives about 0.4 %)",
             ));
         }
         Ok(())

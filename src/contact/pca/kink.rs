@@ -29,13 +29,13 @@ pub(super) const KINK_SLOPE_JUMP: f64 = 0.01;
 /// a few elements (a worn flat's rounded edge) is resolved to O(dx^2) and not refined.
 pub(super) const KINK_CONTRAST: f64 = 4.0;
 
-/// Largest kink ratio r = s dx / d (see [`kink_ratio`]) the unrefined lattice is left with:
+/// Default largest kink ratio r = s dx / d (see [`kink_ratio`]) a lattice is left with:
 /// the force error at a kink is a function of r alone (the fresh flat's edge: largest over
 /// the kink's position in its element 0.20 % at r = 0.135, 0.38-0.43 % at r = 0.2 for
 /// (dx, d) = (0.074 mm, 20 um), (0.185 mm, 50 um) and (0.37 mm, 100 um), 0.65-0.69 % at
 /// 0.27, 1.6-1.8 % at 0.54-0.68, 4.2 % at 1.35; docs/numerics.md, section 5.3), so a kink is
-/// refined m = ceil(r / `KINK_RATIO_LIMIT`) times, to about 0.4 % at most.
-pub(super) const KINK_RATIO_LIMIT: f64 = 0.2;
+/// refined m = ceil(r / limit) times, to about 0.4 % at most with this default limit.
+pub const DEFAULT_KINK_RATIO_LIMIT: f64 = 0.2;
 
 /// The kink ratio r = s dx / d of the kink of h across x, sampled on box `b` with element
 /// length `dx_m`, at elements that interpenetrate at `approach_m` (h < delta at the kink's
@@ -47,7 +47,7 @@ pub(super) const KINK_RATIO_LIMIT: f64 = 0.2;
 /// ([`kink_lines`], exact for a piecewise linear h). s dx is the largest over the rows and d
 /// the largest interpenetration delta - h_k, that of the kink line's deepest row (the rows
 /// towards the patch's sides carry less and less of the force; the error of
-/// [`KINK_RATIO_LIMIT`] was measured with d at the deepest row); r = infinity when no row's
+/// [`DEFAULT_KINK_RATIO_LIMIT`] was measured with d at the deepest row); r = infinity when no row's
 /// kink interpenetrates. d / s is the length over which the steep side interpenetrates, so r
 /// is the element length in units of it. Two kinks in one patch (the two edges of a flat
 /// shorter than the patch) are taken as one, with the deeper one's d.
@@ -96,10 +96,10 @@ pub(super) fn kink_ratio(b: &LatticeBox, h: &[f64], dx_m: f64, approach_m: f64) 
     })
 }
 
-/// The refinement factor of a kink of ratio r: m = ceil(r / [`KINK_RATIO_LIMIT`]), between 1
-/// and `largest` (r = infinity, a kink just outside the interpenetration, takes `largest`).
-pub(super) fn refinement_factor(ratio: f64, largest: usize) -> usize {
-    let m = (ratio / KINK_RATIO_LIMIT).ceil();
+/// The refinement factor of a kink of ratio r: m = ceil(r / `limit`), between 1 and `largest`
+/// (r = infinity, a kink just outside the interpenetration, takes `largest`).
+pub(super) fn refinement_factor(ratio: f64, limit: f64, largest: usize) -> usize {
+    let m = (ratio / limit).ceil();
     if m >= largest as f64 {
         largest
     } else if m > 1.0 {
@@ -240,10 +240,11 @@ mod tests {
             (0.8, 4),
             (1.35, 4),
         ] {
-            assert_eq!(refinement_factor(r, 4), m, "r = {r}");
+            assert_eq!(refinement_factor(r, 0.2, 4), m, "r = {r}");
         }
-        assert_eq!(refinement_factor(1.35, 16), 7);
-        assert_eq!(refinement_factor(f64::INFINITY, 4), 4);
-        assert_eq!(refinement_factor(0.5, 1), 1);
+        assert_eq!(refinement_factor(1.35, 0.2, 16), 7);
+        assert_eq!(refinement_factor(f64::INFINITY, 0.2, 4), 4);
+        assert_eq!(refinement_factor(0.5, 0.2, 1), 1);
+        assert_eq!(refinement_factor(0.5, 0.05, 16), 10);
     }
 }

@@ -58,6 +58,7 @@ use super::{
     ContactError, ContactSolution, Load, Material, PressureField, ProfileDifference,
     contact_modulus_pa,
 };
+pub use kink::DEFAULT_KINK_RATIO_LIMIT;
 use lattice::{
     LatticeBox, boundary_any, contains, contains_point, fit_inside, grow_all, loaded_box,
     map_pressure, reaches_boundary, round_box,
@@ -123,6 +124,8 @@ pub struct NonHertzSolver {
     workspace: CgWorkspace,
     /// Largest refinement factor along x at a kink (1: none).
     kink_refinement: usize,
+    /// Largest kink ratio r = s dx / d left unrefined ([`kink::DEFAULT_KINK_RATIO_LIMIT`]).
+    kink_ratio_limit: f64,
     /// The solvers on the dx / m × dy lattices (m, solver), each built at its first kink.
     refined: Vec<(usize, Box<NonHertzSolver>)>,
     /// The factor m of the refined solver the last solution came from, if any.
@@ -198,6 +201,7 @@ impl NonHertzSolver {
             ys: Vec::new(),
             workspace: CgWorkspace::new(),
             kink_refinement,
+            kink_ratio_limit: kink::DEFAULT_KINK_RATIO_LIMIT,
             refined: Vec::new(),
             last_refined: None,
             refined_solves: 0,
@@ -211,7 +215,8 @@ impl NonHertzSolver {
     /// m = ceil(r / 0.2) for the kink ratio r = s dx / d (slope jump s, interpenetration d at
     /// the kink), at most `factor`. Uniform-pressure elements err by O(dx) at a kink and by
     /// O(dx^2) elsewhere, and the kink's error is a function of r alone, about 0.4 % at most
-    /// for r <= 0.2 (docs/numerics.md, section 5.3). Default [`DEFAULT_KINK_REFINEMENT`].
+    /// for r <= 0.2 ([`NonHertzSolver::set_kink_ratio_limit`]; docs/numerics.md, section
+    /// 5.3). Default [`DEFAULT_KINK_REFINEMENT`].
     pub fn set_kink_refinement(&mut self, factor: usize) -> Result<(), ContactError> {
         if factor == 0 {
             return Err(ContactError::invalid(
@@ -222,6 +227,25 @@ impl NonHertzSolver {
         }
         self.kink_refinement = factor;
         self.refined.clear();
+        self.last_refined = None;
+        Ok(())
+    }
+
+    /// Largest kink ratio r = s dx / d (slope jump s, interpenetration d at the kink) left
+    /// unrefined (finite, > 0): a kink of ratio r is refined m = ceil(r / limit) times, at most
+    /// the factor of [`NonHertzSolver::set_kink_refinement`]. The force error at a kink is a
+    /// function of r alone, over the kink's positions in its element at most 0.20 % at
+    /// r = 0.135, about 0.4 % at 0.2 (the default [`DEFAULT_KINK_RATIO_LIMIT`]), 0.69 % at 0.27
+    /// (docs/numerics.md, section 5.3); a smaller limit refines more kinks, further.
+    pub fn set_kink_ratio_limit(&mut self, limit: f64) -> Result<(), ContactError> {
+        if !(limit.is_finite() && limit > 0.0) {
+            return Err(ContactError::invalid(
+                "kink_ratio_limit",
+                limit,
+                "a finite ratio > 0",
+            ));
+        }
+        self.kink_ratio_limit = limit;
         self.last_refined = None;
         Ok(())
     }
@@ -369,9 +393,10 @@ impl NonHertzSolver {
     }
 
     /// Solve for `load` on this lattice and, when the solution's interpenetration region
-    /// holds a kink of h across x with a ratio r above [`kink::KINK_RATIO_LIMIT`], again on
-    /// the lattice refined m = ceil(r / limit) times (at most the set factor), whose solution
-    /// is returned with the iterations of both.
+    /// holds a kink of h across x with a ratio r above the limit
+    /// ([`NonHertzSolver::set_kink_ratio_limit`]), again on the lattice refined
+    /// m = ceil(r / limit) times (at most the set factor), whose solution is returned with the
+    /// iterations of both.
     fn solve(
         &mut self,
         h: &dyn ProfileDifference,
@@ -389,7 +414,9 @@ impl NonHertzSolver {
         } else {
             None
         };
-        let m = ratio.map_or(1, |r| kink::refinement_factor(r, self.kink_refinement));
+        let m = ratio.map_or(1, |r| {
+            kink::refinement_factor(r, self.kink_ratio_limit, self.kink_refinement)
+        });
         if m <= 1 {
             self.last_refined = None;
             return Ok(coarse);
@@ -467,7 +494,9 @@ impl NonHertzSolver {
         };
         self.sample(h, &coarse_box)?;
         let ratio = kink::kink_ratio(&coarse_box, &self.h, self.dx_m, sol.approach_m);
-        let factor = ratio.map_or(1, |r| kink::refinement_factor(r, self.kink_refinement));
+        let factor = ratio.map_or(1, |r| {
+            kink::refinement_factor(r, self.kink_ratio_limit, self.kink_refinement)
+        });
         if factor != m {
             return Ok(None);
         }
