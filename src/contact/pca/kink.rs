@@ -59,6 +59,19 @@ pub(super) fn kink_ratio(b: &LatticeBox, h: &[f64], dx_m: f64, approach_m: f64) 
     let mut found: Option<(f64, f64)> = None;
     for j in 0..b.ny {
         let row = &h[j * b.nx..(j + 1) * b.nx];
+        // A branch-free count first (it vectorises): most rows of most solves have no second
+        // difference above the limit and need nothing more.
+        let candidates: usize = row[2..]
+            .iter()
+            .zip(&row[1..b.nx - 1])
+            .zip(&row[..b.nx - 2])
+            .map(|((&right, &centre), &left)| {
+                usize::from((right - 2.0 * centre + left).abs() > limit)
+            })
+            .sum();
+        if candidates == 0 {
+            continue;
+        }
         let jump = |i: usize| (row[i + 1] - 2.0 * row[i] + row[i - 1]).abs();
         // The element of the row's largest second difference among those that pass.
         let mut kink: Option<(usize, f64)> = None;
