@@ -94,8 +94,8 @@ pub(super) fn kink_ratio(b: &LatticeBox, h: &[f64], dx_m: f64, approach_m: f64) 
                 kink = Some((i, d2));
             }
         }
-        if let Some((i, _)) = kink {
-            let (rise_m, h_kink) = kink_lines(row, i);
+        if let Some((i, d2)) = kink {
+            let (rise_m, h_kink) = kink_lines(row, i, d2);
             let depth_m = approach_m - h_kink;
             found = Some(found.map_or((rise_m, depth_m), |(r, d)| (r.max(rise_m), d.max(depth_m))));
         }
@@ -127,9 +127,8 @@ pub(super) fn refinement_factor(ratio: f64, limit: f64, largest: usize) -> usize
 /// (i+1, i+2). At the box's edge, or when the lines meet outside element i and its
 /// neighbours (curvature between the samples), bounds that overstate r are taken instead:
 /// s dx <= 2 |d2| (a kink of jump s gives |d2| >= s dx / 2 wherever it falls in its element)
-/// and h_k <= the highest of the three samples.
-fn kink_lines(row: &[f64], i: usize) -> (f64, f64) {
-    let d2 = (row[i + 1] - 2.0 * row[i] + row[i - 1]).abs();
+/// and h_k <= the highest of the three samples. `d2` is the element's |second difference|.
+fn kink_lines(row: &[f64], i: usize, d2: f64) -> (f64, f64) {
     let bound = (2.0 * d2, row[i - 1].max(row[i]).max(row[i + 1]));
     if i < 2 || i + 2 >= row.len() {
         return bound;

@@ -407,16 +407,10 @@ impl NonHertzSolver {
             return Ok(sol);
         }
         let coarse = self.solve_lattice(h, load, estimate_m)?;
-        let ratio = if self.kink_refinement > 1 {
-            self.warm
-                .as_ref()
-                .and_then(|w| kink::kink_ratio(&w.region, &self.h_region, self.dx_m, w.approach_m))
-        } else {
-            None
+        let m = match &self.warm {
+            Some(w) => self.kink_factor(&w.region, &self.h_region, w.approach_m),
+            None => 1,
         };
-        let m = ratio.map_or(1, |r| {
-            kink::refinement_factor(r, self.kink_ratio_limit, self.kink_refinement)
-        });
         if m <= 1 {
             self.last_refined = None;
             return Ok(coarse);
@@ -450,6 +444,18 @@ impl NonHertzSolver {
         let mut sol = fine.solve_lattice(h, load, coarse.approach_m)?;
         sol.iterations += coarse.iterations;
         Ok(sol)
+    }
+
+    /// The refinement factor for h sampled on box `b` of this lattice at `approach_m`:
+    /// m = ceil(r / limit) for the kink ratio r of [`kink::kink_ratio`], at most the set
+    /// factor; 1 without a kink in the interpenetration, or with refinement off.
+    fn kink_factor(&self, b: &LatticeBox, h: &[f64], approach_m: f64) -> usize {
+        if self.kink_refinement <= 1 {
+            return 1;
+        }
+        kink::kink_ratio(b, h, self.dx_m, approach_m).map_or(1, |r| {
+            kink::refinement_factor(r, self.kink_ratio_limit, self.kink_refinement)
+        })
     }
 
     /// A step after one refined m times: solved on the m-times lattice directly (warm), and
@@ -493,11 +499,7 @@ impl NonHertzSolver {
             ny: w.region.ny,
         };
         self.sample(h, &coarse_box)?;
-        let ratio = kink::kink_ratio(&coarse_box, &self.h, self.dx_m, sol.approach_m);
-        let factor = ratio.map_or(1, |r| {
-            kink::refinement_factor(r, self.kink_ratio_limit, self.kink_refinement)
-        });
-        if factor != m {
+        if self.kink_factor(&coarse_box, &self.h, sol.approach_m) != m {
             return Ok(None);
         }
         self.last_refined = Some(m);
