@@ -313,27 +313,53 @@ impl MovingGeometry {
         fft: &Arc<dyn Fft<f64>>,
         conv: (&Arc<dyn Fft<f64>>, &Arc<dyn Fft<f64>>),
     ) -> Result<MovingSolve, NoiseError> {
-        let np = zone.ncols();
-        let nz = zone.nrows();
-        let i0 = self.i0;
-        let iw = c64::new(0.0, 2.0 * std::f64::consts::PI * f_hz);
-        let full: Vec<Vec<c64>> = (0..4)
-            .map(|c| (0..basis.nrows()).map(|i| iw * basis[(i, c)]).collect())
-            .collect();
-        let local: Vec<Vec<c64>> = (0..np)
-            .map(|p| (0..nz).map(|i| iw * zone[(i, p)]).collect())
-            .collect();
-        let at_local = |pt: &RailPoint, p: usize| -> c64 {
-            (0..4)
-                .filter(|&i| pt.weights[i] != 0.0)
-                .map(|i| local[p][pt.dofs[i] - i0] * pt.weights[i])
+        let v = Velocities::new(basis, zone, f_hz, self.i0);
+        let (c_left, c_right) = self.boundary_coefficients(&v, f_hz)?;
+        let mut samples = self.sample_fields(&v, fft.len());
+        let rail_2d = self.rail_2d_gram(&samples, radiators, f_hz);
+        let rail_wavenumber = self.rail_wavenumber_gram(&mut samples, radiators, f_hz, fft, conv);
+        let (sleeper, sleepers) = self.sleeper_gram(&v, radiators, f_hz);
+        let m = basis_to_nodes(&c_left, &c_right);
+        let to_nodes = |q: &Mat<c64>| -> Mat<c64> { m.adjoint() * q * &m };
+        let stride_points: Vec<usize> = (0..self.points.len()).step_by(FIELD_STRIDE).collect();
+        let rail = self.observe(
+            &self.rail_region,
+            v.n_loads(),
+            |o, p| v.at_local(&self.points[stride_points[o]], p),
+            |o, c| self.points[stride_points[o]].interpolate(&v.full[c]),
+        );
+        let receptance = Mat::from_fn(v.n_loads(), v.n_loads(), |q, p| {
+            self.zone_forces[q]
+                .iter()
+                .map(|&(d, w)| zone[(d, p)] * w)
                 .sum()
-        };
-        // c(p) = X^{-1} s(p): s the boundary state of load node p, X that of the basis pair.
+        });
+        Ok(MovingSolve {
+            rail_wavenumber: to_nodes(&rail_wavenumber),
+            rail_2d: to_nodes(&rail_2d),
+            sleeper: to_nodes(&sleeper),
+            c_left,
+            c_right,
+            rail,
+            sleepers,
+            receptance,
+        })
+    }
+
+    /// The coefficients c(p) = X^{-1} s(p) that write each load node's field outside the zone
+    /// in the two basis fields of that side: s(p) the boundary state (deflection, rotation) of
+    /// load node p's zone solution, X that of the side's basis pair. A singular X (the basis
+    /// pair cannot represent the boundary) is [`NoiseError::SingularBoundary`].
+    fn boundary_coefficients(
+        &self,
+        v: &Velocities,
+        f_hz: f64,
+    ) -> Result<(Mat<c64>, Mat<c64>), NoiseError> {
+        let np = v.n_loads();
         let side = |x: [[c64; 2]; 2], rows: [usize; 2]| -> Result<Mat<c64>, NoiseError> {
             let det = x[0][0] * x[1][1] - x[0][1] * x[1][0];
             let c = Mat::from_fn(2, np, |r, p| {
-                let s = [local[p][rows[0]], local[p][rows[1]]];
+                let s = [v.local[p][rows[0]], v.local[p][rows[1]]];
                 if r == 0 {
                     (s[0] * x[1][1] - x[0][1] * s[1]) / det
                 } else {
@@ -347,7 +373,8 @@ impl MovingGeometry {
             }
             Ok(c)
         };
-        let (i1, z1r) = (self.i1, nz - 1);
+        let (i0, i1, z1r) = (self.i0, self.i1, v.zone_len() - 1);
+        let full = &v.full;
         let c_left = side(
             [
                 [full[0][i0], full[1][i0]],
@@ -362,84 +389,113 @@ impl MovingGeometry {
             ],
             [z1r - 1, z1r],
         )?;
-        // Basis fields: [left 0, left 1, zone 0 .. zone P-1, right 0, right 1].
-        let nb = np + 4;
-        let n_fft = fft.len();
+        Ok((c_left, c_right))
+    }
+
+    /// The rail samples' velocities: the four side basis fields [left 0, left 1, right 0,
+    /// right 1] on their sides (zero elsewhere, zero-padded to `n_fft` for the DFT) and the
+    /// zone fields of the load nodes (zone samples x P).
+    fn sample_fields(&self, v: &Velocities, n_fft: usize) -> SampleFields {
         let (z0, z1) = self.zone;
         let ns = self.points.len();
-        // Side basis fields [left 0, left 1, right 0, right 1], zero-padded for the DFT, and
-        // the zone fields of the load nodes (zone samples x P).
-        let nl = z1 - z0;
-        let mut side: Vec<Vec<c64>> = (0..4)
+        let side = (0..4)
             .map(|a| {
                 let mut buf = vec![c64::new(0.0, 0.0); n_fft];
                 let range = if a < 2 { 0..z0 } else { z1..ns };
                 for i in range {
-                    buf[i] = self.points[i].interpolate(&full[a]);
+                    buf[i] = self.points[i].interpolate(&v.full[a]);
                 }
                 buf
             })
             .collect();
-        let zs = Mat::from_fn(nl, np, |i, p| at_local(&self.points[z0 + i], p));
-        // Index of side field a among the basis [left 0, left 1, zone .., right 0, right 1].
-        let qidx = |a: usize| if a < 2 { a } else { np + a };
-        let dx = SAMPLE_SPACING_M;
-        // "2d" form: block-diagonal Gram of the basis fields.
+        let zone = Mat::from_fn(z1 - z0, v.n_loads(), |i, p| {
+            v.at_local(&self.points[z0 + i], p)
+        });
+        SampleFields { side, zone }
+    }
+
+    /// The "2d" rail power form over the basis fields [left 0, left 1, zone 0 .. zone P-1,
+    /// right 0, right 1]: block diagonal, each block the Gram matrix of its fields times
+    /// rho0 c0 b sigma_2D(ka) dx (the 2D cylinder's efficiency at the rail's equivalent
+    /// radius; docs/noise.md).
+    fn rail_2d_gram(&self, s: &SampleFields, radiators: &Radiators, f_hz: f64) -> Mat<c64> {
+        let np = s.zone.ncols();
+        let (z0, z1) = self.zone;
+        let ns = self.points.len();
         let r = &radiators.rail;
         let ka = r.wavenumber_rad_m(f_hz) * r.equivalent_radius_m;
         let scale_2d = r.air_density_kg_m3
             * r.sound_speed_m_s
             * r.radiating_width_m
             * cylinder_sigma_2d(ka)
-            * dx;
-        let mut q2 = Mat::<c64>::zeros(nb, nb);
+            * SAMPLE_SPACING_M;
+        let mut q2 = Mat::<c64>::zeros(np + 4, np + 4);
         for (a, b) in [(0, 0), (0, 1), (1, 1), (2, 2), (2, 3), (3, 3)] {
             let range = if a < 2 { 0..z0 } else { z1..ns };
-            let g = range.map(|i| side[a][i].conj() * side[b][i]).sum::<c64>() * scale_2d;
-            q2[(qidx(a), qidx(b))] = g;
-            q2[(qidx(b), qidx(a))] = g.conj();
+            let g = range
+                .map(|i| s.side[a][i].conj() * s.side[b][i])
+                .sum::<c64>()
+                * scale_2d;
+            q2[(side_index(a, np), side_index(b, np))] = g;
+            q2[(side_index(b, np), side_index(a, np))] = g.conj();
         }
-        let zz = zs.adjoint() * &zs;
+        let zz = s.zone.adjoint() * &s.zone;
         for p in 0..np {
             for q in 0..np {
                 q2[(2 + p, 2 + q)] = zz[(p, q)] * scale_2d;
             }
         }
-        // Wavenumber form Q_ab = sum_m w_m conj(X_a(m)) X_b(m) over the supersonic bins m
-        // (X the N-point DFTs). The weights are even in m, so K(d) = sum_m w_m e^{2 pi i m d/N}
-        // is the (real) DFT of w, and for fields z supported on the zone samples
-        // Q = sum_{n,n'} conj(z_p[n]) K(n - n') z_q[n'] (a Toeplitz form, evaluated by FFT
-        // convolution); a side field a against a zone field: sum_n c_a[n] z_q[n] with
-        // c_a = DFT of w conj(X_a).
-        let weights = r.supersonic_weights(n_fft, dx, f_hz);
+        q2
+    }
+
+    /// The wavenumber rail power form Q_ab = sum_m w_m conj(X_a(m)) X_b(m) over the
+    /// supersonic bins m (X the N-point DFTs) over the basis fields. The weights are even in
+    /// m, so K(d) = sum_m w_m e^{2 pi i m d/N} is the (real) DFT of w, and for fields z
+    /// supported on the zone samples Q = sum_{n,n'} conj(z_p[n]) K(n - n') z_q[n'] (a
+    /// Toeplitz form, evaluated by FFT convolution); a side field a against a zone field:
+    /// sum_n c_a[n] z_q[n] with c_a = DFT of w conj(X_a). Transforms `s.side` in place.
+    fn rail_wavenumber_gram(
+        &self,
+        s: &mut SampleFields,
+        radiators: &Radiators,
+        f_hz: f64,
+        fft: &Arc<dyn Fft<f64>>,
+        (conv_fwd, conv_inv): (&Arc<dyn Fft<f64>>, &Arc<dyn Fft<f64>>),
+    ) -> Mat<c64> {
+        let np = s.zone.ncols();
+        let nl = s.zone.nrows();
+        let z0 = self.zone.0;
+        let n_fft = fft.len();
+        let weights = radiators
+            .rail
+            .supersonic_weights(n_fft, SAMPLE_SPACING_M, f_hz);
         let mut kern = vec![c64::new(0.0, 0.0); n_fft];
         for &(m, w) in &weights {
             kern[m] = c64::new(w, 0.0);
         }
         fft.process(&mut kern);
-        for buf in side.iter_mut() {
+        for buf in s.side.iter_mut() {
             fft.process(buf);
         }
-        let mut qw = Mat::<c64>::zeros(nb, nb);
+        let mut qw = Mat::<c64>::zeros(np + 4, np + 4);
         for a in 0..4 {
             for b in 0..4 {
-                qw[(qidx(a), qidx(b))] = weights
+                qw[(side_index(a, np), side_index(b, np))] = weights
                     .iter()
-                    .map(|&(m, w)| side[a][m].conj() * side[b][m] * w)
+                    .map(|&(m, w)| s.side[a][m].conj() * s.side[b][m] * w)
                     .sum();
             }
             let mut c = vec![c64::new(0.0, 0.0); n_fft];
             for &(m, w) in &weights {
-                c[m] = side[a][m].conj() * w;
+                c[m] = s.side[a][m].conj() * w;
             }
             fft.process(&mut c);
             for q in 0..np {
-                let v: c64 = (0..nl).map(|i| c[z0 + i] * zs[(i, q)]).sum();
-                qw[(qidx(a), 2 + q)] = v;
-                qw[(2 + q, qidx(a))] = v.conj();
+                let v: c64 = (0..nl).map(|i| c[z0 + i] * s.zone[(i, q)]).sum();
+                qw[(side_index(a, np), 2 + q)] = v;
+                qw[(2 + q, side_index(a, np))] = v.conj();
             }
         }
-        let (conv_fwd, conv_inv) = conv;
         let nc = conv_fwd.len();
         // Circular kernel K(j) at j and nc - j, |j| < nl (K even), transformed once.
         let mut kc = vec![c64::new(0.0, 0.0); nc];
@@ -455,7 +511,7 @@ impl MovingGeometry {
         for q in 0..np {
             buf.iter_mut().for_each(|v| *v = c64::new(0.0, 0.0));
             for i in 0..nl {
-                buf[i] = zs[(i, q)];
+                buf[i] = s.zone[(i, q)];
             }
             conv_fwd.process(&mut buf);
             for (v, k) in buf.iter_mut().zip(&kc) {
@@ -466,26 +522,38 @@ impl MovingGeometry {
                 tz[(i, q)] = buf[i] / nc as f64;
             }
         }
-        let zz = zs.adjoint() * &tz;
+        let zz = s.zone.adjoint() * &tz;
         for p in 0..np {
             for q in 0..np {
                 qw[(2 + p, 2 + q)] = zz[(p, q)];
             }
         }
-        // Sleepers.
+        qw
+    }
+
+    /// The sleeper power form over the basis fields, sum over sleepers of
+    /// rho0 c0 S_s sigma_s conj(v_a) v_b ([`Radiators::sleeper_power_per_velocity_sqr`]),
+    /// and the sleepers' velocities.
+    fn sleeper_gram(
+        &self,
+        v: &Velocities,
+        radiators: &Radiators,
+        f_hz: f64,
+    ) -> (Mat<c64>, Observations) {
+        let np = v.n_loads();
         let sleeper_scale = radiators.sleeper_power_per_velocity_sqr(f_hz);
         let sleepers = self.observe(
             &self.sleeper_region,
             np,
-            |s, p| local[p][self.sleeper_dofs[s] - i0],
-            |s, c| full[c][self.sleeper_dofs[s]],
+            |s, p| v.local[p][self.sleeper_dofs[s] - self.i0],
+            |s, c| v.full[c][self.sleeper_dofs[s]],
         );
-        let mut qs = Mat::<c64>::zeros(nb, nb);
+        let mut qs = Mat::<c64>::zeros(np + 4, np + 4);
         for (vals, off) in [(&sleepers.left, 0), (&sleepers.right, np + 2)] {
-            for v in vals {
+            for val in vals {
                 for i in 0..2 {
                     for j in 0..2 {
-                        qs[(off + i, off + j)] += v[i].conj() * v[j] * sleeper_scale;
+                        qs[(off + i, off + j)] += val[i].conj() * val[j] * sleeper_scale;
                     }
                 }
             }
@@ -496,44 +564,7 @@ impl MovingGeometry {
                 qs[(2 + i, 2 + j)] += zq[(i, j)] * sleeper_scale;
             }
         }
-        // To the load-node space: Q = M^H Q_basis M.
-        let mmat = Mat::from_fn(nb, np, |m, p| {
-            if m < 2 {
-                c_left[(m, p)]
-            } else if m < np + 2 {
-                if m - 2 == p {
-                    c64::new(1.0, 0.0)
-                } else {
-                    c64::new(0.0, 0.0)
-                }
-            } else {
-                c_right[(m - np - 2, p)]
-            }
-        });
-        let to_nodes = |q: &Mat<c64>| -> Mat<c64> { mmat.adjoint() * q * &mmat };
-        let stride_points: Vec<usize> = (0..ns).step_by(FIELD_STRIDE).collect();
-        let rail = self.observe(
-            &self.rail_region,
-            np,
-            |o, p| at_local(&self.points[stride_points[o]], p),
-            |o, c| self.points[stride_points[o]].interpolate(&full[c]),
-        );
-        let receptance = Mat::from_fn(np, np, |q, p| {
-            self.zone_forces[q]
-                .iter()
-                .map(|&(d, w)| zone[(d, p)] * w)
-                .sum()
-        });
-        Ok(MovingSolve {
-            rail_wavenumber: to_nodes(&qw),
-            rail_2d: to_nodes(&q2),
-            sleeper: to_nodes(&qs),
-            c_left,
-            c_right,
-            rail,
-            sleepers,
-            receptance,
-        })
+        (qs, sleepers)
     }
 
     /// Observation values of the points of `regions`: `zone(point, load node)` inside the
@@ -560,6 +591,83 @@ impl MovingGeometry {
             right: pick(Region::Right, 2),
         }
     }
+}
+
+/// One solve frequency's velocities per unit force (i omega times the displacements): `full`
+/// the four boundary basis responses over every DOF, `local` the load nodes' zone responses
+/// over the zone DOFs (from `i0`).
+struct Velocities {
+    full: Vec<Vec<c64>>,
+    local: Vec<Vec<c64>>,
+    i0: usize,
+    zone_dofs: usize,
+}
+
+impl Velocities {
+    fn new(basis: faer::MatRef<'_, c64>, zone: &Mat<c64>, f_hz: f64, i0: usize) -> Self {
+        let iw = c64::new(0.0, 2.0 * std::f64::consts::PI * f_hz);
+        Self {
+            full: (0..4)
+                .map(|c| (0..basis.nrows()).map(|i| iw * basis[(i, c)]).collect())
+                .collect(),
+            local: (0..zone.ncols())
+                .map(|p| (0..zone.nrows()).map(|i| iw * zone[(i, p)]).collect())
+                .collect(),
+            i0,
+            zone_dofs: zone.nrows(),
+        }
+    }
+
+    /// Number of load nodes P.
+    fn n_loads(&self) -> usize {
+        self.local.len()
+    }
+
+    /// Number of zone DOFs.
+    fn zone_len(&self) -> usize {
+        self.zone_dofs
+    }
+
+    /// Velocity of load node `p`'s zone field at rail point `pt` (inside the zone).
+    fn at_local(&self, pt: &RailPoint, p: usize) -> c64 {
+        (0..4)
+            .filter(|&i| pt.weights[i] != 0.0)
+            .map(|i| self.local[p][pt.dofs[i] - self.i0] * pt.weights[i])
+            .sum()
+    }
+}
+
+/// The rail samples' velocities of the basis fields ([`MovingGeometry::sample_fields`]).
+struct SampleFields {
+    /// [left 0, left 1, right 0, right 1], each over the padded DFT length.
+    side: Vec<Vec<c64>>,
+    /// Zone samples x P.
+    zone: Mat<c64>,
+}
+
+/// Index of side field `a` (0, 1 left; 2, 3 right) among the basis fields [left 0, left 1,
+/// zone 0 .. zone P-1, right 0, right 1].
+fn side_index(a: usize, np: usize) -> usize {
+    if a < 2 { a } else { np + a }
+}
+
+/// The map M from the load-node space to the basis fields (P + 4 x P: c_left, the identity,
+/// c_right), so that a form over the basis fields is Q_nodes = M^H Q_basis M.
+fn basis_to_nodes(c_left: &Mat<c64>, c_right: &Mat<c64>) -> Mat<c64> {
+    let np = c_left.ncols();
+    Mat::from_fn(np + 4, np, |m, p| {
+        if m < 2 {
+            c_left[(m, p)]
+        } else if m < np + 2 {
+            if m - 2 == p {
+                c64::new(1.0, 0.0)
+            } else {
+                c64::new(0.0, 0.0)
+            }
+        } else {
+            c_right[(m - np - 2, p)]
+        }
+    })
 }
 
 /// The moving-load transfer: the geometry and one [`MovingSolve`] per solve frequency of the
