@@ -510,8 +510,8 @@ impl MovingGeometry {
         let mut buf = vec![c64::new(0.0, 0.0); nc];
         for q in 0..np {
             buf.iter_mut().for_each(|v| *v = c64::new(0.0, 0.0));
-            for i in 0..nl {
-                buf[i] = s.zone[(i, q)];
+            for (i, slot) in buf.iter_mut().take(nl).enumerate() {
+                *slot = s.zone[(i, q)];
             }
             conv_fwd.process(&mut buf);
             for (v, k) in buf.iter_mut().zip(&kc) {
