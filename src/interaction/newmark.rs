@@ -23,6 +23,7 @@ use super::wheel::Wheel;
 use super::wheel_modes::ContactMode;
 use crate::kinematics::RunLayout;
 use crate::track::TrackModel;
+use crate::track::assembly::RailPoint;
 use faer::linalg::solvers::Solve;
 use faer::sparse::SparseColMat;
 use faer::sparse::linalg::solvers::Llt;
@@ -138,6 +139,101 @@ impl Oscillator {
     }
 }
 
+/// The FE track under average-acceleration Newmark: K^ factorised once, the state (u, v, a)
+/// and the work vectors of a step.
+struct TrackNewmark<'a> {
+    track: &'a TrackModel,
+    llt: Llt<usize, f64>,
+    h: f64,
+    u: Vec<f64>,
+    v: Vec<f64>,
+    a: Vec<f64>,
+    mv: Vec<f64>,
+    cv: Vec<f64>,
+    tmp: Vec<f64>,
+}
+
+impl<'a> TrackNewmark<'a> {
+    /// Factorise K^ = K + (2/h) C + (4/h^2) M on the union pattern (all three are symmetric)
+    /// and start from static equilibrium under `f0` at `x0_m`, K u0 = N(x0)^T F0, at rest.
+    fn new(track: &'a TrackModel, h: f64, f0: f64, x0_m: f64) -> Result<Self, InteractionError> {
+        let n = track.n_dof();
+        let (m, c, k) = (track.mass(), track.damping(), track.stiffness());
+        let mut triplets = Vec::new();
+        for (mat, s) in [(k, 1.0), (c, 2.0 / h), (m, 4.0 / (h * h))] {
+            let a = mat.as_ref();
+            for j in 0..a.ncols() {
+                for (&i, &v) in a.row_idx_of_col_raw(j).iter().zip(a.val_of_col(j)) {
+                    triplets.push(faer::sparse::Triplet::new(i, j, s * v));
+                }
+            }
+        }
+        let k_eff =
+            SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &triplets).map_err(|e| {
+                InteractionError::Static(format!("effective stiffness assembly: {e:?}"))
+            })?;
+        let llt = k_eff.sp_cholesky(Side::Lower).map_err(|e| {
+            InteractionError::Static(format!("effective stiffness factorisation: {e:?}"))
+        })?;
+        let p0 = track.rail_point(x0_m);
+        let mut f = vec![0.0; n];
+        for (&d, &w) in p0.dofs.iter().zip(&p0.weights) {
+            f[d] += w * f0;
+        }
+        let b = Mat::<f64>::from_fn(n, 1, |i, _| f[i]);
+        let u0 = track.static_factor().solve(&b);
+        Ok(Self {
+            track,
+            llt,
+            h,
+            u: (0..n).map(|i| u0[(i, 0)]).collect(),
+            v: vec![0.0; n],
+            a: vec![0.0; n],
+            mv: vec![0.0; n],
+            cv: vec![0.0; n],
+            tmp: vec![0.0; n],
+        })
+    }
+
+    /// The predictor u_pred = K^-1 r with r = M (4/h^2 u + 4/h v + a) + C (2/h u + v): the
+    /// end-of-step displacement without a new contact force.
+    fn predict(&mut self) -> Vec<f64> {
+        let h = self.h;
+        for i in 0..self.u.len() {
+            self.tmp[i] = 4.0 / (h * h) * self.u[i] + 4.0 / h * self.v[i] + self.a[i];
+        }
+        sparse_mul(self.track.mass(), &self.tmp, &mut self.mv);
+        for i in 0..self.u.len() {
+            self.tmp[i] = 2.0 / h * self.u[i] + self.v[i];
+        }
+        sparse_mul(self.track.damping(), &self.tmp, &mut self.cv);
+        let r: Vec<f64> = self.mv.iter().zip(&self.cv).map(|(x, y)| x + y).collect();
+        solve(&self.llt, &r)
+    }
+
+    /// g = K^-1 N(x)^T: the end-of-step displacement per unit contact force at `p`.
+    fn unit_response(&self, p: &RailPoint) -> Vec<f64> {
+        let mut unit = vec![0.0; self.u.len()];
+        for (&d, &w) in p.dofs.iter().zip(&p.weights) {
+            unit[d] += w;
+        }
+        solve(&self.llt, &unit)
+    }
+
+    /// Close the step with contact force `f1`: u = u_pred + g F1, and the average-
+    /// acceleration update of v and a.
+    fn advance(&mut self, u_pred: &[f64], g: &[f64], f1: f64) {
+        let h = self.h;
+        for i in 0..self.u.len() {
+            let un = u_pred[i] + g[i] * f1;
+            let an = 4.0 / (h * h) * (un - self.u[i]) - 4.0 / h * self.v[i] - self.a[i];
+            self.v[i] += 0.5 * h * (self.a[i] + an);
+            self.a[i] = an;
+            self.u[i] = un;
+        }
+    }
+}
+
 /// Run the coupled simulation by direct Newmark integration of the FE track, with the
 /// flexible wheel's `modes` (empty: the rigid wheel) of running radius `wheel_radius_m`.
 #[allow(clippy::too_many_arguments)]
@@ -150,40 +246,13 @@ pub fn simulate(
     accelerometer_x_m: f64,
     law: &mut dyn ContactLaw,
 ) -> Result<History, InteractionError> {
-    let n = track.n_dof();
     let h = layout.time_step_s;
     let f0 = wheel.static_load_n;
-    let (m, c, k) = (track.mass(), track.damping(), track.stiffness());
-    // K^ = K + (2/h) C + (4/h^2) M on the union pattern (all three are symmetric).
-    let mut triplets = Vec::new();
-    for (mat, s) in [(k, 1.0), (c, 2.0 / h), (m, 4.0 / (h * h))] {
-        let a = mat.as_ref();
-        for j in 0..a.ncols() {
-            for (&i, &v) in a.row_idx_of_col_raw(j).iter().zip(a.val_of_col(j)) {
-                triplets.push(faer::sparse::Triplet::new(i, j, s * v));
-            }
-        }
-    }
-    let k_eff = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &triplets)
-        .map_err(|e| InteractionError::Static(format!("effective stiffness assembly: {e:?}")))?;
-    let llt = k_eff.sp_cholesky(Side::Lower).map_err(|e| {
-        InteractionError::Static(format!("effective stiffness factorisation: {e:?}"))
-    })?;
-
-    let acc_pt = track.rail_point(accelerometer_x_m);
     let x0 = layout.wheel_x_m(0);
-    let p0 = track.rail_point(x0);
-    // Static equilibrium: K u0 = N^T F0.
-    let mut f = vec![0.0; n];
-    for (&d, &w) in p0.dofs.iter().zip(&p0.weights) {
-        f[d] += w * f0;
-    }
-    let b = Mat::<f64>::from_fn(n, 1, |i, _| f[i]);
-    let u0 = track.static_factor().solve(&b);
-    let mut u: Vec<f64> = (0..n).map(|i| u0[(i, 0)]).collect();
-    let mut v = vec![0.0; n];
-    let mut a = vec![0.0; n];
-    let rail0 = p0.interpolate(&u) + track.bubble_flexibility_m_per_n(x0) * f0;
+    let mut rail = TrackNewmark::new(track, h, f0, x0)?;
+    let acc_pt = track.rail_point(accelerometer_x_m);
+    let rail0 =
+        track.rail_point(x0).interpolate(&rail.u) + track.bubble_flexibility_m_per_n(x0) * f0;
     law.set_wheel_position(x0)?;
     law.set_wheel_arc(layout.contact_arc_m(x0))?;
     let delta0 = approach_for_force(law, f0)?;
@@ -203,27 +272,11 @@ pub fn simulate(
         steps: layout.steps,
         ..History::default()
     };
-    let (mut mv, mut cv) = (vec![0.0; n], vec![0.0; n]);
-    let mut tmp = vec![0.0; n];
     for step in 0..layout.steps {
         let x1 = layout.wheel_x_m(step + 1);
         let p1 = track.rail_point(x1);
-        // r = M (4/h^2 u + 4/h v + a) + C (2/h u + v)
-        for i in 0..n {
-            tmp[i] = 4.0 / (h * h) * u[i] + 4.0 / h * v[i] + a[i];
-        }
-        sparse_mul(m, &tmp, &mut mv);
-        for i in 0..n {
-            tmp[i] = 2.0 / h * u[i] + v[i];
-        }
-        sparse_mul(c, &tmp, &mut cv);
-        let r: Vec<f64> = mv.iter().zip(&cv).map(|(x, y)| x + y).collect();
-        let u_pred = solve(&llt, &r);
-        let mut unit = vec![0.0; n];
-        for (&d, &w) in p1.dofs.iter().zip(&p1.weights) {
-            unit[d] += w;
-        }
-        let g = solve(&llt, &unit);
+        let u_pred = rail.predict();
+        let g = rail.unit_response(&p1);
         let rail_pred = p1.interpolate(&u_pred);
         let compliance = p1.interpolate(&g) + track.bubble_flexibility_m_per_n(x1);
         // Wheel, average acceleration: u_w(n+1) = u_w + h v_w + h^2/4 (a_w + (F0 - F1)/M).
@@ -252,13 +305,7 @@ pub fn simulate(
         )?;
         hist.law_evaluations += closure.evaluations;
         let f1 = closure.force_n;
-        for i in 0..n {
-            let un = u_pred[i] + g[i] * f1;
-            let an = 4.0 / (h * h) * (un - u[i]) - 4.0 / h * v[i] - a[i];
-            v[i] += 0.5 * h * (a[i] + an);
-            a[i] = an;
-            u[i] = un;
-        }
+        rail.advance(&u_pred, &g, f1);
         for (o, (q_pred, s, ug)) in members.iter_mut().zip(&flex) {
             o.advance(q_pred + s * ug * f1, h);
         }
@@ -280,7 +327,8 @@ pub fn simulate(
             hist.contact_force_n.push(f1);
             hist.wheel_displacement_m.push(uw);
             hist.rail_displacement_m.push(rail_pred + compliance * f1);
-            hist.rail_acceleration_m_s2.push(acc_pt.interpolate(&a));
+            hist.rail_acceleration_m_s2
+                .push(acc_pt.interpolate(&rail.a));
             if !members.is_empty() {
                 hist.wheel_deflection_m
                     .push(flex_pred + flex_compliance * f1);
