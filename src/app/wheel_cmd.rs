@@ -65,6 +65,40 @@ pub fn run(scenario_path: Option<&Path>, out_dir: &Path, no_cache: bool) -> Resu
     )?;
     let elapsed = t.elapsed();
     let dir = set.dir();
+    write_modes_csv(dir, &basis)?;
+    let mass = s.vehicle.wheel_mass_kg;
+    let receptance = Receptance::of(&basis, mass);
+    receptance.write_csv(dir)?;
+    receptance.plot(dir, &spec, &basis)?;
+    let shapes = plot_mode_shapes(dir, &basis)?;
+    mesh_picture(&basis, dir, "wheel_mesh").context("drawing the wheel's mesh")?;
+    set.commit("wheel_modes.csv")?;
+    let mut files: Vec<PathBuf> = [
+        "wheel_modes.csv",
+        "wheel_receptance.csv",
+        "wheel_receptance.png",
+        "wheel_receptance.svg",
+    ]
+    .iter()
+    .map(|f| out_dir.join(f))
+    .collect();
+    if shapes {
+        files.push(out_dir.join("wheel_mode_shapes.png"));
+        files.push(out_dir.join("wheel_mode_shapes.svg"));
+    }
+    files.push(out_dir.join("wheel_mesh.png"));
+    files.push(out_dir.join("wheel_mesh.svg"));
+    Ok(WheelReport {
+        files,
+        basis,
+        rigid_mass_kg: mass,
+        cache,
+        elapsed,
+    })
+}
+
+/// `wheel_modes.csv`: one row per mode ([`MODES_HEADER`]).
+fn write_modes_csv(dir: &Path, basis: &WheelModalBasis) -> Result<()> {
     write_atomic(&dir.join("wheel_modes.csv"), |out| {
         let mut w = csv::Writer::from_writer(out);
         w.write_record(MODES_HEADER.split(','))?;
@@ -87,66 +121,93 @@ pub fn run(scenario_path: Option<&Path>, out_dir: &Path, no_cache: bool) -> Resu
         w.flush()?;
         Ok(())
     })?;
-    // Rigid mass in series with the modes: alpha = -1 / (M omega^2) + alpha_modes (radial).
-    let mass = s.vehicle.wheel_mass_kg;
-    let freqs: Vec<f64> = (0..RECEPTANCE_POINTS)
-        .map(|i| 10.0 * 1000f64.powf(i as f64 / (RECEPTANCE_POINTS - 1) as f64))
-        .collect();
-    let rows: Vec<[c64; 3]> = freqs
-        .iter()
-        .map(|&f| {
-            let w = 2.0 * PI * f;
-            let rr = basis.receptance_rr(f);
-            let rigid = c64::new(-1.0 / (mass * w * w), 0.0);
-            [rigid + rr, rr, basis.receptance_rz(f)]
-        })
-        .collect();
-    write_atomic(&dir.join("wheel_receptance.csv"), |out| {
-        let mut w = csv::Writer::from_writer(out);
-        w.write_record(RECEPTANCE_HEADER.split(','))?;
-        for (f, r) in freqs.iter().zip(&rows) {
-            let mut rec = vec![format!("{f}")];
-            for z in r {
-                rec.push(format!("{:e}", z.norm()));
-                rec.push(format!("{}", phase_deg(*z)));
-            }
-            w.write_record(rec)?;
+    Ok(())
+}
+
+/// The wheel's point receptances at the contact on a log grid of [`RECEPTANCE_POINTS`]
+/// frequencies from 10 Hz to 10 kHz: per frequency [rigid mass + modes (radial), modes
+/// alone (radial), radial-axial cross term], the rigid mass in series with the modes,
+/// alpha = -1 / (M omega^2) + alpha_modes.
+struct Receptance {
+    frequencies_hz: Vec<f64>,
+    rows: Vec<[c64; 3]>,
+    rigid_mass_kg: f64,
+}
+
+impl Receptance {
+    fn of(basis: &WheelModalBasis, mass_kg: f64) -> Self {
+        let frequencies_hz: Vec<f64> = (0..RECEPTANCE_POINTS)
+            .map(|i| 10.0 * 1000f64.powf(i as f64 / (RECEPTANCE_POINTS - 1) as f64))
+            .collect();
+        let rows = frequencies_hz
+            .iter()
+            .map(|&f| {
+                let w = 2.0 * PI * f;
+                let rr = basis.receptance_rr(f);
+                let rigid = c64::new(-1.0 / (mass_kg * w * w), 0.0);
+                [rigid + rr, rr, basis.receptance_rz(f)]
+            })
+            .collect();
+        Self {
+            frequencies_hz,
+            rows,
+            rigid_mass_kg: mass_kg,
         }
-        w.flush()?;
+    }
+
+    /// `wheel_receptance.csv` ([`RECEPTANCE_HEADER`]): magnitude and phase of each.
+    fn write_csv(&self, dir: &Path) -> Result<()> {
+        write_atomic(&dir.join("wheel_receptance.csv"), |out| {
+            let mut w = csv::Writer::from_writer(out);
+            w.write_record(RECEPTANCE_HEADER.split(','))?;
+            for (f, r) in self.frequencies_hz.iter().zip(&self.rows) {
+                let mut rec = vec![format!("{f}")];
+                for z in r {
+                    rec.push(format!("{:e}", z.norm()));
+                    rec.push(format!("{}", phase_deg(*z)));
+                }
+                w.write_record(rec)?;
+            }
+            w.flush()?;
+            Ok(())
+        })?;
         Ok(())
-    })?;
-    let chart = LineChart {
-        title: "Wheel point receptance at the contact".into(),
-        subtitle: format!(
-            "modes below {} Hz, orders 0..={}; rigid mass {} kg",
-            spec.max_frequency_hz,
-            basis.max_order(),
-            mass
-        ),
-        x: Axis::log("Frequency (Hz)"),
-        y: Axis::log("Receptance magnitude (m/N)"),
-        series: vec![
+    }
+
+    /// `wheel_receptance.png` / `.svg`: the three magnitudes.
+    fn plot(&self, dir: &Path, spec: &WheelSpec, basis: &WheelModalBasis) -> Result<()> {
+        let line = |label: &str, k: usize| {
             Series::line(
-                "radial: rigid mass + modes",
-                freqs.clone(),
-                rows.iter().map(|r| r[0].norm()).collect(),
+                label,
+                self.frequencies_hz.clone(),
+                self.rows.iter().map(|r| r[k].norm()).collect(),
+            )
+        };
+        let chart = LineChart {
+            title: "Wheel point receptance at the contact".into(),
+            subtitle: format!(
+                "modes below {} Hz, orders 0..={}; rigid mass {} kg",
+                spec.max_frequency_hz,
+                basis.max_order(),
+                self.rigid_mass_kg
             ),
-            Series::line(
-                "radial: modes alone",
-                freqs.clone(),
-                rows.iter().map(|r| r[1].norm()).collect(),
-            ),
-            Series::line(
-                "radial-axial cross term: modes",
-                freqs.clone(),
-                rows.iter().map(|r| r[2].norm()).collect(),
-            ),
-        ],
-    };
-    chart
-        .save_png_and_svg(dir, "wheel_receptance")
-        .context("plotting the wheel receptance")?;
-    // First two modes of each family.
+            x: Axis::log("Frequency (Hz)"),
+            y: Axis::log("Receptance magnitude (m/N)"),
+            series: vec![
+                line("radial: rigid mass + modes", 0),
+                line("radial: modes alone", 1),
+                line("radial-axial cross term: modes", 2),
+            ],
+        };
+        chart
+            .save_png_and_svg(dir, "wheel_receptance")
+            .context("plotting the wheel receptance")
+    }
+}
+
+/// `wheel_mode_shapes.png` / `.svg`: the first two modes of each family; false when the
+/// basis has none to draw.
+fn plot_mode_shapes(dir: &Path, basis: &WheelModalBasis) -> Result<bool> {
     let mut charts = Vec::new();
     for fam in [
         ModeFamily::Axial,
@@ -160,37 +221,15 @@ pub fn run(scenario_path: Option<&Path>, out_dir: &Path, no_cache: bool) -> Resu
             .filter(|(_, m)| m.family == fam)
             .take(2)
         {
-            charts.push(mode_shape_chart(&basis, j));
+            charts.push(mode_shape_chart(basis, j));
         }
     }
-    if !charts.is_empty() {
-        LineChart::save_panels_png_and_svg(&charts, 2, dir, "wheel_mode_shapes")
-            .context("plotting the wheel's mode shapes")?;
+    if charts.is_empty() {
+        return Ok(false);
     }
-    mesh_picture(&basis, dir, "wheel_mesh").context("drawing the wheel's mesh")?;
-    set.commit("wheel_modes.csv")?;
-    let mut files: Vec<PathBuf> = [
-        "wheel_modes.csv",
-        "wheel_receptance.csv",
-        "wheel_receptance.png",
-        "wheel_receptance.svg",
-    ]
-    .iter()
-    .map(|f| out_dir.join(f))
-    .collect();
-    if !charts.is_empty() {
-        files.push(out_dir.join("wheel_mode_shapes.png"));
-        files.push(out_dir.join("wheel_mode_shapes.svg"));
-    }
-    files.push(out_dir.join("wheel_mesh.png"));
-    files.push(out_dir.join("wheel_mesh.svg"));
-    Ok(WheelReport {
-        files,
-        basis,
-        rigid_mass_kg: mass,
-        cache,
-        elapsed,
-    })
+    LineChart::save_panels_png_and_svg(&charts, 2, dir, "wheel_mode_shapes")
+        .context("plotting the wheel's mode shapes")?;
+    Ok(true)
 }
 
 /// The short table printed by the binary.
