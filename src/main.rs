@@ -263,6 +263,62 @@ fn sweep(args: SweepArgs) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::from(report.failed.min(MAX_FAILED_STATUS) as u8))
 }
 
+/// `railimpact receptance`: the receptance sweep and decay rates, timings on stderr, the
+/// files written on stdout.
+fn receptance(
+    scenario: Option<&std::path::Path>,
+    out: PathBuf,
+    fmin: f64,
+    fmax: f64,
+    points: usize,
+) -> anyhow::Result<()> {
+    let opts = railimpact::app::receptance_cmd::ReceptanceOptions {
+        out_dir: out,
+        fmin_hz: fmin,
+        fmax_hz: fmax,
+        points,
+    };
+    let rep = railimpact::app::receptance_cmd::run(scenario, &opts)?;
+    eprintln!(
+        "{} DOFs: assembly {:.1} ms, {} frequencies x 2 locations in {:.1} ms",
+        rep.n_dof,
+        rep.assembly.as_secs_f64() * 1e3,
+        points,
+        rep.sweep.as_secs_f64() * 1e3
+    );
+    eprintln!(
+        "decay rates: {} bays ({:.1} m, {} DOFs), {} bands in {:.2} s",
+        rep.decay.track_bays,
+        rep.decay.track_length_m,
+        rep.decay.n_dof,
+        rep.decay.floquet_db_per_m.len(),
+        rep.decay_time.as_secs_f64()
+    );
+    for f in rep.files {
+        println!("{}", f.display());
+    }
+    Ok(())
+}
+
+/// `railimpact modes`: the track's complex modes (cached), a line on stderr, the file on
+/// stdout.
+fn modes(
+    scenario: Option<&std::path::Path>,
+    out: &std::path::Path,
+    no_cache: bool,
+) -> anyhow::Result<()> {
+    let rep = railimpact::app::cache_cmd::modes(scenario, out, no_cache)?;
+    eprintln!(
+        "{} complex modes of {} DOFs in {:.2} s (cache: {})",
+        rep.n_modes,
+        rep.n_dof,
+        rep.elapsed.as_secs_f64(),
+        rep.cache
+    );
+    println!("{}", rep.file.display());
+    Ok(())
+}
+
 fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
         Command::Sweep(args) => return sweep(args),
@@ -307,33 +363,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             fmin,
             fmax,
             points,
-        } => {
-            let opts = railimpact::app::receptance_cmd::ReceptanceOptions {
-                out_dir: out,
-                fmin_hz: fmin,
-                fmax_hz: fmax,
-                points,
-            };
-            let rep = railimpact::app::receptance_cmd::run(scenario.as_deref(), &opts)?;
-            eprintln!(
-                "{} DOFs: assembly {:.1} ms, {} frequencies x 2 locations in {:.1} ms",
-                rep.n_dof,
-                rep.assembly.as_secs_f64() * 1e3,
-                points,
-                rep.sweep.as_secs_f64() * 1e3
-            );
-            eprintln!(
-                "decay rates: {} bays ({:.1} m, {} DOFs), {} bands in {:.2} s",
-                rep.decay.track_bays,
-                rep.decay.track_length_m,
-                rep.decay.n_dof,
-                rep.decay.floquet_db_per_m.len(),
-                rep.decay_time.as_secs_f64()
-            );
-            for f in rep.files {
-                println!("{}", f.display());
-            }
-        }
+        } => receptance(scenario.as_deref(), out, fmin, fmax, points)?,
         Command::Wheel {
             scenario,
             out,
@@ -346,17 +376,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             scenario,
             out,
             no_cache,
-        } => {
-            let rep = railimpact::app::cache_cmd::modes(scenario.as_deref(), &out, no_cache)?;
-            eprintln!(
-                "{} complex modes of {} DOFs in {:.2} s (cache: {})",
-                rep.n_modes,
-                rep.n_dof,
-                rep.elapsed.as_secs_f64(),
-                rep.cache
-            );
-            println!("{}", rep.file.display());
-        }
+        } => modes(scenario.as_deref(), &out, no_cache)?,
         Command::Cache { action } => match action {
             CacheAction::Path { scenario } => {
                 print!("{}", railimpact::app::cache_cmd::path(scenario.as_deref())?);
