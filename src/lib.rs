@@ -38,7 +38,7 @@ pub struct ReadmeSnippet;
 pub mod app;
 pub mod atomic;
 pub mod bem;
-mod byte_reader;
+mod cache_bytes;
 pub mod contact;
 pub mod error;
 pub mod fft_len;

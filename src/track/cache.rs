@@ -11,7 +11,7 @@ use super::TrackError;
 use super::assembly::TrackModel;
 use super::modal::ModalBasis;
 use super::spec::TrackSpec;
-use crate::byte_reader::Reader;
+use crate::cache_bytes::{Header, Reader, Writer};
 use crate::scenario::ModesConfig;
 use faer::{Mat, c64};
 use sha2::{Digest, Sha256};
@@ -154,11 +154,14 @@ pub fn clear(dir: &Path) -> Result<usize, TrackError> {
     Ok(n)
 }
 
-fn put_u64(b: &mut Vec<u8>, v: u64) {
-    b.extend_from_slice(&v.to_le_bytes());
-}
-fn put_f64(b: &mut Vec<u8>, v: f64) {
-    b.extend_from_slice(&v.to_le_bytes());
+/// The header of the cache file of `key`.
+fn header(key: &str) -> Header<'_> {
+    Header {
+        magic: MAGIC,
+        version: FORMAT_VERSION,
+        key,
+        what: "modal cache",
+    }
 }
 
 /// Serialise a basis (see the module documentation for the layout).
@@ -172,52 +175,28 @@ pub fn encode(basis: &ModalBasis, key: &str) -> Vec<u8> {
         stored.push(k);
         k += if lam[k].im > 0.0 { 2 } else { 1 };
     }
-    let mut b = Vec::with_capacity(96 + stored.len() * (n + 1) * 16);
-    b.extend_from_slice(MAGIC);
-    b.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
-    b.extend_from_slice(key.as_bytes());
-    put_u64(&mut b, n as u64);
-    put_u64(&mut b, basis.undamped_hz.len() as u64);
-    put_u64(&mut b, stored.len() as u64);
-    put_f64(&mut b, basis.max_frequency_hz);
+    let mut b = Writer::new(&header(key), 32 + stored.len() * (n + 1) * 16);
+    b.usize(n);
+    b.usize(basis.undamped_hz.len());
+    b.usize(stored.len());
+    b.f64(basis.max_frequency_hz);
     for &f in &basis.undamped_hz {
-        put_f64(&mut b, f);
+        b.f64(f);
     }
     for &k in &stored {
-        put_f64(&mut b, lam[k].re);
-        put_f64(&mut b, lam[k].im);
+        b.f64(lam[k].re);
+        b.f64(lam[k].im);
         for i in 0..n {
-            put_f64(&mut b, basis.modes[(i, k)].re);
-            put_f64(&mut b, basis.modes[(i, k)].im);
+            b.f64(basis.modes[(i, k)].re);
+            b.f64(basis.modes[(i, k)].im);
         }
     }
-    let digest = Sha256::digest(&b);
-    b.extend_from_slice(&digest);
-    b
+    b.finish()
 }
 
 /// Deserialise and check a basis for `key` and a track of `n_dof` DOFs.
 pub fn decode(bytes: &[u8], key: &str, n_dof: usize) -> Result<ModalBasis, String> {
-    if bytes.len() < 32 {
-        return Err("truncated file".into());
-    }
-    let (body, digest) = bytes.split_at(bytes.len() - 32);
-    if Sha256::digest(body).as_slice() != digest {
-        return Err("checksum mismatch".into());
-    }
-    let mut r = Reader::new(body);
-    if r.take(8)? != MAGIC {
-        return Err("not a railimpact modal cache".into());
-    }
-    let version = u32::from_le_bytes(r.take(4)?.try_into().map_err(|_| "truncated file")?);
-    if version != FORMAT_VERSION {
-        return Err(format!(
-            "format version {version}, expected {FORMAT_VERSION}"
-        ));
-    }
-    if r.take(key.len())? != key.as_bytes() {
-        return Err("key mismatch".into());
-    }
+    let mut r = Reader::open(bytes, &header(key))?;
     let n = r.u64()? as usize;
     if n != n_dof {
         return Err(format!("{n} DOFs, the track has {n_dof}"));
@@ -225,7 +204,7 @@ pub fn decode(bytes: &[u8], key: &str, n_dof: usize) -> Result<ModalBasis, Strin
     let n_real = r.u64()? as usize;
     let n_stored = r.u64()? as usize;
     let expected = r.position() + 8 + 8 * n_real + n_stored * (n + 1) * 16;
-    if expected != body.len() {
+    if expected != r.len() {
         return Err("inconsistent size".into());
     }
     let max_frequency_hz = r.f64()?;

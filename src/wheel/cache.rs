@@ -12,7 +12,7 @@
 
 use super::WheelError;
 use super::modal::{HarmonicSummary, WheelModalBasis, WheelSpec};
-use crate::byte_reader::Reader;
+use crate::cache_bytes::{Header, Reader, Writer};
 use sha2::{Digest, Sha256};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -78,28 +78,28 @@ pub fn cache_file(dir: &Path, key: &str) -> PathBuf {
     dir.join(format!("wheel-modes-{key}.bin"))
 }
 
-fn put_u64(b: &mut Vec<u8>, v: u64) {
-    b.extend_from_slice(&v.to_le_bytes());
-}
-fn put_f64(b: &mut Vec<u8>, v: f64) {
-    b.extend_from_slice(&v.to_le_bytes());
+/// The header of the cache file of `key`.
+fn header(key: &str) -> Header<'_> {
+    Header {
+        magic: MAGIC,
+        version: FORMAT_VERSION,
+        key,
+        what: "wheel modal cache",
+    }
 }
 
 /// Serialise a basis.
 pub fn encode(basis: &WheelModalBasis, key: &str) -> Vec<u8> {
     let nn = basis.mesh.nodes.len();
-    let mut b = Vec::new();
-    b.extend_from_slice(MAGIC);
-    b.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
-    b.extend_from_slice(key.as_bytes());
-    put_u64(&mut b, nn as u64);
-    put_u64(&mut b, basis.harmonics.len() as u64);
-    put_u64(&mut b, basis.modes.len() as u64);
+    let mut b = Writer::new(&header(key), 0);
+    b.usize(nn);
+    b.usize(basis.harmonics.len());
+    b.usize(basis.modes.len());
     for h in &basis.harmonics {
-        put_u64(&mut b, h.n as u64);
-        put_u64(&mut b, h.modes as u64);
-        put_f64(&mut b, h.lowest_hz);
-        put_u64(&mut b, h.lanczos_steps as u64);
+        b.usize(h.n);
+        b.usize(h.modes);
+        b.f64(h.lowest_hz);
+        b.usize(h.lanczos_steps);
     }
     for ((m, s), lam) in basis
         .modes
@@ -107,41 +107,20 @@ pub fn encode(basis: &WheelModalBasis, key: &str) -> Vec<u8> {
         .zip(&basis.shapes)
         .zip(&basis.eigenvalues)
     {
-        put_u64(&mut b, m.nodal_diameters as u64);
-        put_f64(&mut b, *lam);
+        b.usize(m.nodal_diameters);
+        b.f64(*lam);
         for u in s {
             for c in u {
-                put_f64(&mut b, *c);
+                b.f64(*c);
             }
         }
     }
-    let digest = Sha256::digest(&b);
-    b.extend_from_slice(&digest);
-    b
+    b.finish()
 }
 
 /// Deserialise and check a basis for `key` and `spec`.
 pub fn decode(bytes: &[u8], key: &str, spec: &WheelSpec) -> Result<WheelModalBasis, String> {
-    if bytes.len() < 32 {
-        return Err("truncated file".into());
-    }
-    let (body, digest) = bytes.split_at(bytes.len() - 32);
-    if Sha256::digest(body).as_slice() != digest {
-        return Err("checksum mismatch".into());
-    }
-    let mut r = Reader::new(body);
-    if r.take(8)? != MAGIC {
-        return Err("not a railimpact wheel modal cache".into());
-    }
-    let version = u32::from_le_bytes(r.take(4)?.try_into().map_err(|_| "truncated file")?);
-    if version != FORMAT_VERSION {
-        return Err(format!(
-            "format version {version}, expected {FORMAT_VERSION}"
-        ));
-    }
-    if r.take(key.len())? != key.as_bytes() {
-        return Err("key mismatch".into());
-    }
+    let mut r = Reader::open(bytes, &header(key))?;
     let nn = r.u64()? as usize;
     let nh = r.u64()? as usize;
     let nm = r.u64()? as usize;
@@ -149,7 +128,7 @@ pub fn decode(bytes: &[u8], key: &str, spec: &WheelSpec) -> Result<WheelModalBas
         .checked_mul(32)
         .and_then(|a| nm.checked_mul(16 + 24 * nn).and_then(|b| a.checked_add(b)))
         .and_then(|x| x.checked_add(r.position()));
-    if expected != Some(body.len()) {
+    if expected != Some(r.len()) {
         return Err("inconsistent size".into());
     }
     let mut harmonics = Vec::with_capacity(nh);

@@ -28,7 +28,7 @@
 use super::WheelError;
 use super::modal::WheelModalBasis;
 use crate::bem::{Air, BemOptions, Generator, HarmonicLoad, NormalVelocity, RadiationSolver};
-use crate::byte_reader::Reader;
+use crate::cache_bytes::{Header, Reader, Writer};
 use faer::c64;
 use sha2::{Digest, Sha256};
 use std::io::Write;
@@ -263,63 +263,47 @@ pub fn radiation_cache_key(
     h.finalize().iter().map(|b| format!("{b:02x}")).collect()
 }
 
-fn encode(r: &WheelRadiation, key: &str) -> Vec<u8> {
-    let mut b = Vec::new();
-    let u = |b: &mut Vec<u8>, v: u64| b.extend_from_slice(&v.to_le_bytes());
-    let x = |b: &mut Vec<u8>, v: f64| b.extend_from_slice(&v.to_bits().to_le_bytes());
-    b.extend_from_slice(MAGIC);
-    b.extend_from_slice(&RADIATION_FORMAT_VERSION.to_le_bytes());
-    b.extend_from_slice(key.as_bytes());
-    u(&mut b, r.frequencies_hz.len() as u64);
-    for &f in &r.frequencies_hz {
-        x(&mut b, f);
+/// The header of the cache file of `key`.
+fn header(key: &str) -> Header<'_> {
+    Header {
+        magic: MAGIC,
+        version: RADIATION_FORMAT_VERSION,
+        key,
+        what: "wheel radiation cache",
     }
-    x(&mut b, r.rho_c_area_kg_s);
-    u(&mut b, r.orders.len() as u64);
+}
+
+fn encode(r: &WheelRadiation, key: &str) -> Vec<u8> {
+    let mut b = Writer::new(&header(key), 0);
+    b.usize(r.frequencies_hz.len());
+    for &f in &r.frequencies_hz {
+        b.f64(f);
+    }
+    b.f64(r.rho_c_area_kg_s);
+    b.usize(r.orders.len());
     for o in &r.orders {
-        u(&mut b, o.order as u64);
-        u(&mut b, o.modes.len() as u64);
+        b.usize(o.order);
+        b.usize(o.modes.len());
         for &j in &o.modes {
-            u(&mut b, j as u64);
+            b.usize(j);
         }
         for (w, ms) in o.power_w.iter().zip(&o.mean_square_velocity) {
             for z in w {
-                x(&mut b, z.re);
-                x(&mut b, z.im);
+                b.f64(z.re);
+                b.f64(z.im);
             }
             for &v in ms {
-                x(&mut b, v);
+                b.f64(v);
             }
         }
     }
-    let digest = Sha256::digest(&b);
-    b.extend_from_slice(&digest);
-    b
+    b.finish()
 }
 
 fn decode(bytes: &[u8], key: &str, basis: &WheelModalBasis) -> Result<WheelRadiation, String> {
-    if bytes.len() < 32 {
-        return Err("truncated file".into());
-    }
-    let (body, digest) = bytes.split_at(bytes.len() - 32);
-    if Sha256::digest(body).as_slice() != digest {
-        return Err("checksum mismatch".into());
-    }
-    let mut r = Reader::new(body);
-    if r.take(8)? != MAGIC {
-        return Err("not a railimpact wheel radiation cache".into());
-    }
-    let version = u32::from_le_bytes(r.take(4)?.try_into().map_err(|_| "truncated file")?);
-    if version != RADIATION_FORMAT_VERSION {
-        return Err(format!(
-            "format version {version}, expected {RADIATION_FORMAT_VERSION}"
-        ));
-    }
-    if r.take(key.len())? != key.as_bytes() {
-        return Err("key mismatch".into());
-    }
+    let mut r = Reader::open(bytes, &header(key))?;
     let nf = r.usize()?;
-    if nf > body.len() / 8 {
+    if nf > r.len() / 8 {
         return Err("inconsistent size".into());
     }
     let frequencies_hz = (0..nf).map(|_| r.f64()).collect::<Result<Vec<_>, _>>()?;
@@ -356,7 +340,7 @@ fn decode(bytes: &[u8], key: &str, basis: &WheelModalBasis) -> Result<WheelRadia
             mean_square_velocity: msv,
         });
     }
-    if r.position() != body.len() {
+    if r.position() != r.len() {
         return Err("inconsistent size".into());
     }
     Ok(WheelRadiation {
