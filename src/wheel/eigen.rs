@@ -118,6 +118,86 @@ struct Found {
     mx: Vec<Vec<f64>>,
 }
 
+/// The converged Ritz pairs of one Lanczos check, ascending in lambda = sigma + 1/theta: the
+/// residual bound of pair k is `residual` |s_(m-1, k)| (0, `None`, once the Krylov space is
+/// exhausted),
+/// converged when at most [`RITZ_TOL`] theta. `done` when every wanted pair has converged
+/// and, for [`Want::Below`], the count below lambda_max is reached with those already found.
+fn converged_ritz(
+    theta: &[f64],
+    s: &Mat<f64>,
+    residual: Option<f64>,
+    sigma: f64,
+    want: Want,
+    found: &Found,
+) -> (bool, Vec<usize>) {
+    let m = theta.len();
+    // Ritz values in descending theta = ascending lambda.
+    let mut done = true;
+    let mut converged = Vec::new();
+    let mut n_below = 0;
+    for k in (0..m).rev() {
+        let th = theta[k];
+        if th <= 0.0 {
+            continue;
+        }
+        let lam = sigma + 1.0 / th;
+        let bound = residual.map_or(0.0, |b| b * s[(m - 1, k)].abs());
+        let ok = bound <= RITZ_TOL * th;
+        match want {
+            Want::Below { lambda_max, .. } => {
+                if lam < lambda_max {
+                    n_below += 1;
+                    if ok {
+                        converged.push(k);
+                    } else {
+                        done = false;
+                    }
+                }
+            }
+            Want::Lowest => {
+                if ok {
+                    converged.push(k);
+                } else {
+                    done = false;
+                }
+                break;
+            }
+        }
+    }
+    if let Want::Below { count, .. } = want
+        && found.lambda.len() + n_below < count
+    {
+        done = false;
+    }
+    (done, converged)
+}
+
+/// Add the Ritz vector x = Q s_k of eigenvalue `lambda`, mass-normalised, to `found`.
+fn accept_ritz_vector(
+    h: &HarmonicMatrices,
+    q: &[Vec<f64>],
+    s: &Mat<f64>,
+    k: usize,
+    lambda: f64,
+    found: &mut Found,
+) {
+    let n = h.n_dof();
+    let mut x = vec![0.0; n];
+    for (j, qj) in q.iter().enumerate() {
+        let c = s[(j, k)];
+        x.iter_mut().zip(qj).for_each(|(a, b)| *a += c * b);
+    }
+    let mut mx = vec![0.0; n];
+    h.mass_times(&x, &mut mx);
+    let nm = dot(&x, &mx).sqrt();
+    x.iter_mut().for_each(|a| *a /= nm);
+    mx.iter_mut().for_each(|a| *a /= nm);
+    found.lambda.push(lambda);
+    found.x.push(x);
+    found.mx.push(mx);
+}
+
 /// One Lanczos run deflated against `found`; appends its converged wanted pairs.
 fn lanczos_run(
     h: &HarmonicMatrices,
@@ -175,64 +255,11 @@ fn lanczos_run(
         let check = exhausted || steps >= max_steps || steps % 5 == 0;
         if check {
             let (theta, s) = tridiagonal_eigen(&alpha, &beta)?;
-            let m = theta.len();
-            // Ritz values in descending theta = ascending lambda.
-            let mut done = true;
-            let mut converged = Vec::new();
-            let mut n_below = 0;
-            for k in (0..m).rev() {
-                let th = theta[k];
-                if th <= 0.0 {
-                    continue;
-                }
-                let lam = sigma + 1.0 / th;
-                let bound = if exhausted {
-                    0.0
-                } else {
-                    b * s[(m - 1, k)].abs()
-                };
-                let ok = bound <= RITZ_TOL * th;
-                match want {
-                    Want::Below { lambda_max, .. } => {
-                        if lam < lambda_max {
-                            n_below += 1;
-                            if ok {
-                                converged.push(k);
-                            } else {
-                                done = false;
-                            }
-                        }
-                    }
-                    Want::Lowest => {
-                        if ok {
-                            converged.push(k);
-                        } else {
-                            done = false;
-                        }
-                        break;
-                    }
-                }
-            }
-            if let Want::Below { count, .. } = want
-                && found.lambda.len() + n_below < count
-            {
-                done = false;
-            }
+            let residual = (!exhausted).then_some(b);
+            let (done, converged) = converged_ritz(&theta, &s, residual, sigma, want, found);
             if done || exhausted || steps >= max_steps {
                 for &k in &converged {
-                    let mut x = vec![0.0; n];
-                    for (j, qj) in q.iter().enumerate() {
-                        let c = s[(j, k)];
-                        x.iter_mut().zip(qj).for_each(|(a, b)| *a += c * b);
-                    }
-                    let mut mx = vec![0.0; n];
-                    h.mass_times(&x, &mut mx);
-                    let nm = dot(&x, &mx).sqrt();
-                    x.iter_mut().for_each(|a| *a /= nm);
-                    mx.iter_mut().for_each(|a| *a /= nm);
-                    found.lambda.push(sigma + 1.0 / theta[k]);
-                    found.x.push(x);
-                    found.mx.push(mx);
+                    accept_ritz_vector(h, &q, &s, k, sigma + 1.0 / theta[k], found);
                 }
                 return Ok(steps);
             }
