@@ -17,6 +17,7 @@ use crate::atomic::{produce_atomic, write_string_atomic};
 use crate::noise::{NoiseResults, VELOCITY_REFERENCE_M_S};
 use crate::signal::levels::level_db;
 use anyhow::{Result, anyhow, bail};
+use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::colors::colormaps::ViridisRGB;
 use std::path::Path;
@@ -169,102 +170,125 @@ pub fn save_vibration_field(path: &Path, models: &[(&str, &NoiseResults)]) -> Re
         let (body, bar) = root.split_horizontally(1010);
         let panels = body.split_evenly((models.len(), 1));
         for ((panel, (name, r)), lv) in panels.iter().zip(models).zip(&levels) {
-            let x = &r.field.position_m;
-            let (x0, x1) = (x[0], x[x.len() - 1]);
-            let nb = r.bands.len();
-            let mut chart = ChartBuilder::on(panel)
-                .caption(
-                    format!(
-                        "Rail velocity level (dB re 1e-9 m/s), {}: end drop {:.1} dB",
-                        model_label(name),
-                        r.field_end_drop_db
-                    ),
-                    (FONT, 24),
-                )
-                .margin(12)
-                .x_label_area_size(56)
-                .y_label_area_size(86)
-                .build_cartesian_2d(x0..x1, -0.5..nb as f64 - 0.5)
-                .map_err(|e| anyhow!("{e}"))?;
-            let bands = r.bands.clone();
-            chart
-                .configure_mesh()
-                .disable_mesh()
-                .x_desc("Position along the rail (m)")
-                .y_desc("Band centre (Hz)")
-                .label_style((FONT, 17))
-                .axis_desc_style((FONT, 20))
-                .y_labels(nb + 1)
-                .y_label_formatter(&|v| {
-                    // Band b is drawn over [b - 1/2, b + 1/2]: label the octave bands.
-                    let i = v.round();
-                    if (v - i).abs() > 1e-6 || i < 0.0 {
-                        return String::new();
-                    }
-                    bands.get(i as usize).map_or(String::new(), |b| {
-                        if b.index.rem_euclid(3) == 0 {
-                            b.label()
-                        } else {
-                            String::new()
-                        }
-                    })
-                })
-                .draw()
-                .map_err(|e| anyhow!("{e}"))?;
-            let dx = if x.len() > 1 { x[1] - x[0] } else { 1.0 };
-            chart
-                .draw_series(lv.iter().enumerate().flat_map(|(b, row)| {
-                    row.iter().enumerate().map(move |(i, &l)| {
-                        let t = ((l - bottom) / FIELD_RANGE_DB).clamp(0.0, 1.0);
-                        let c = ViridisRGB::get_color(t);
-                        Rectangle::new(
-                            [
-                                (x[i] - 0.5 * dx, b as f64 - 0.5),
-                                (x[i] + 0.5 * dx, b as f64 + 0.5),
-                            ],
-                            c.filled(),
-                        )
-                    })
-                }))
-                .map_err(|e| anyhow!("{e}"))?;
-            // The inner edges of the absorbing zones.
-            let (a, e) = r.field.free_rail_m;
-            for xe in [a, e] {
-                chart
-                    .draw_series(LineSeries::new(
-                        [(xe, -0.5), (xe, nb as f64 - 0.5)],
-                        WHITE.stroke_width(2),
-                    ))
-                    .map_err(|e| anyhow!("{e}"))?;
-            }
+            draw_field_panel(panel, name, r, lv, bottom)?;
         }
-        // Colour bar.
-        let mut cb = ChartBuilder::on(&bar)
-            .margin_top(40)
-            .margin_bottom(60)
-            .margin_left(30)
-            .margin_right(10)
-            .y_label_area_size(100)
-            .build_cartesian_2d(0.0..1.0, bottom..top)
-            .map_err(|e| anyhow!("{e}"))?;
-        cb.configure_mesh()
-            .disable_mesh()
-            .disable_x_axis()
-            .y_desc("Rail velocity level (dB re 1e-9 m/s)")
-            .y_label_style((FONT, 17))
-            .axis_desc_style((FONT, 20))
-            .draw()
-            .map_err(|e| anyhow!("{e}"))?;
-        let steps = 120;
-        cb.draw_series((0..steps).map(|i| {
-            let l0 = bottom + FIELD_RANGE_DB * i as f64 / steps as f64;
-            let l1 = bottom + FIELD_RANGE_DB * (i + 1) as f64 / steps as f64;
-            let c = ViridisRGB::get_color((i as f64 + 0.5) / steps as f64);
-            Rectangle::new([(0.0, l0), (1.0, l1)], c.filled())
-        }))
-        .map_err(|e| anyhow!("{e}"))?;
+        draw_colour_bar(&bar, bottom, top)?;
         root.present().map_err(|e| anyhow!("{e}"))
     })
+}
+
+/// One model's panel of the vibration field: the band levels `lv[band][position]` as
+/// coloured cells from `bottom` to `bottom + FIELD_RANGE_DB`, octave bands labelled, the
+/// inner edges of the absorbing zones as white lines.
+fn draw_field_panel(
+    panel: &DrawingArea<BitMapBackend<'_>, Shift>,
+    name: &str,
+    r: &NoiseResults,
+    lv: &[Vec<f64>],
+    bottom: f64,
+) -> Result<()> {
+    let x = &r.field.position_m;
+    let (x0, x1) = (x[0], x[x.len() - 1]);
+    let nb = r.bands.len();
+    let mut chart = ChartBuilder::on(panel)
+        .caption(
+            format!(
+                "Rail velocity level (dB re 1e-9 m/s), {}: end drop {:.1} dB",
+                model_label(name),
+                r.field_end_drop_db
+            ),
+            (FONT, 24),
+        )
+        .margin(12)
+        .x_label_area_size(56)
+        .y_label_area_size(86)
+        .build_cartesian_2d(x0..x1, -0.5..nb as f64 - 0.5)
+        .map_err(|e| anyhow!("{e}"))?;
+    let bands = r.bands.clone();
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc("Position along the rail (m)")
+        .y_desc("Band centre (Hz)")
+        .label_style((FONT, 17))
+        .axis_desc_style((FONT, 20))
+        .y_labels(nb + 1)
+        .y_label_formatter(&|v| {
+            // Band b is drawn over [b - 1/2, b + 1/2]: label the octave bands.
+            let i = v.round();
+            if (v - i).abs() > 1e-6 || i < 0.0 {
+                return String::new();
+            }
+            bands.get(i as usize).map_or(String::new(), |b| {
+                if b.index.rem_euclid(3) == 0 {
+                    b.label()
+                } else {
+                    String::new()
+                }
+            })
+        })
+        .draw()
+        .map_err(|e| anyhow!("{e}"))?;
+    let dx = if x.len() > 1 { x[1] - x[0] } else { 1.0 };
+    chart
+        .draw_series(lv.iter().enumerate().flat_map(|(b, row)| {
+            row.iter().enumerate().map(move |(i, &l)| {
+                let t = ((l - bottom) / FIELD_RANGE_DB).clamp(0.0, 1.0);
+                let c = ViridisRGB::get_color(t);
+                Rectangle::new(
+                    [
+                        (x[i] - 0.5 * dx, b as f64 - 0.5),
+                        (x[i] + 0.5 * dx, b as f64 + 0.5),
+                    ],
+                    c.filled(),
+                )
+            })
+        }))
+        .map_err(|e| anyhow!("{e}"))?;
+    // The inner edges of the absorbing zones.
+    let (a, e) = r.field.free_rail_m;
+    for xe in [a, e] {
+        chart
+            .draw_series(LineSeries::new(
+                [(xe, -0.5), (xe, nb as f64 - 0.5)],
+                WHITE.stroke_width(2),
+            ))
+            .map_err(|e| anyhow!("{e}"))?;
+    }
+    Ok(())
+}
+
+/// The colour bar of the vibration field, `bottom` to `top` dB re 1e-9 m/s.
+fn draw_colour_bar(
+    bar: &DrawingArea<BitMapBackend<'_>, Shift>,
+    bottom: f64,
+    top: f64,
+) -> Result<()> {
+    let mut cb = ChartBuilder::on(bar)
+        .margin_top(40)
+        .margin_bottom(60)
+        .margin_left(30)
+        .margin_right(10)
+        .y_label_area_size(100)
+        .build_cartesian_2d(0.0..1.0, bottom..top)
+        .map_err(|e| anyhow!("{e}"))?;
+    cb.configure_mesh()
+        .disable_mesh()
+        .disable_x_axis()
+        .y_desc("Rail velocity level (dB re 1e-9 m/s)")
+        .y_label_style((FONT, 17))
+        .axis_desc_style((FONT, 20))
+        .draw()
+        .map_err(|e| anyhow!("{e}"))?;
+    let steps = 120;
+    cb.draw_series((0..steps).map(|i| {
+        let l0 = bottom + FIELD_RANGE_DB * i as f64 / steps as f64;
+        let l1 = bottom + FIELD_RANGE_DB * (i + 1) as f64 / steps as f64;
+        let c = ViridisRGB::get_color((i as f64 + 0.5) / steps as f64);
+        Rectangle::new([(0.0, l0), (1.0, l1)], c.filled())
+    }))
+    .map_err(|e| anyhow!("{e}"))?;
+    Ok(())
 }
 
 /// Write `sound_power.csv` (the columns of `models`, then of `baseline`, named
