@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-const BIN: &str = env!("CARGO_BIN_EXE_railimpact");
+use common::BIN;
 
 /// The files of a Hertz-only run (names as in docs/outputs.md, "railimpact run").
 const RUN_FILES: [&str; 24] = [

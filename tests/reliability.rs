@@ -289,14 +289,15 @@ fn small_wheel_blames_the_radius_and_the_map_not_the_roughness() {
         ],
     );
     assert!(!e.contains("wavelength"), "{e}");
-    // A run finds it before the modal basis (geometry is prepared first).
-    let t = std::time::Instant::now();
-    let e = Prepared::new(s, &common::modal_cache())
+    // A run finds it before the modal basis (geometry is prepared first): the basis that a
+    // run would store in an empty cache directory is never computed.
+    let cache = tempfile::tempdir().unwrap();
+    let e = Prepared::new(s, &railimpact::ModalCache::Dir(cache.path().to_path_buf()))
         .err()
         .expect("refused")
         .to_string();
     assert!(e.contains("vehicle.wheel_radius_m"), "{e}");
-    assert!(t.elapsed().as_secs_f64() < 1.0);
+    assert_eq!(entries(cache.path()), Vec::<String>::new());
     // With roughness on, the band is checked against the wheel and says why.
     let e = refused("[vehicle]\nwheel_radius_m = 0.01\n[wheel_surface.roughness]\nrms_m = 1e-6\n");
     assert_names(&e, &["max_wavelength_m", "vehicle.wheel_radius_m"]);
@@ -375,4 +376,70 @@ fn nyquist_rule_uses_the_analysed_band_edges() {
     let h = 0.5 / top.upper_edge_hz();
     refused(&format!("[simulation]\ntime_step_s = {}\n", h * 1.0001));
     scenario(&format!("[simulation]\ntime_step_s = {}\n", h * 0.9999));
+}
+
+// ---- Family 1: no partial output when the machine cannot hold what the limits allow.
+
+/// Names in `dir` (none when it does not exist).
+fn entries(dir: &std::path::Path) -> Vec<String> {
+    std::fs::read_dir(dir)
+        .map(|r| {
+            r.map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
+#[test]
+fn buffers_beyond_the_memory_are_refused_with_their_sizes_and_no_staging_is_left() {
+    // Every limit lifted and a creeping wheel: 1.695e9 steps (as above), whose histories
+    // alone are 2 x 12 x 8 x 1.695e9 = 3.255e11 bytes. The address space is capped at 4 GB
+    // (`ulimit -v`) so that the probe fails on any machine, overcommitting or not.
+    let dir = tempfile::tempdir().unwrap();
+    let path = common::scenario_file(
+        dir.path(),
+        "creep.toml",
+        "[limits]\nmax_time_steps = 1000000000000\nmax_fft_length = 1000000000000\n\
+         max_memory_gb = 1e9\n[vehicle]\nspeed_m_s = 1e-4\n",
+    );
+    let existing = dir.path().join("previous");
+    std::fs::create_dir(&existing).unwrap();
+    std::fs::write(existing.join("summary.json"), "{}").unwrap();
+    for out in [dir.path().join("new"), existing.clone()] {
+        let script = "ulimit -v 4000000 && exec \"$0\" run \"$1\" --out \"$2\" --contact hertz";
+        let run = std::process::Command::new("sh")
+            .args(["-c", script, common::BIN])
+            .arg(&path)
+            .arg(&out)
+            .output()
+            .unwrap();
+        let e = String::from_utf8_lossy(&run.stderr);
+        assert_eq!(run.status.code(), Some(1), "{e}");
+        assert_names(
+            &e,
+            &[
+                "cannot allocate",
+                "3.255e11 for the time histories",
+                "1.695e9 steps",
+                "rail roughness profile",
+                "FFT of length",
+                "vehicle.speed_m_s = 0.0001",
+                "simulation.time_step_s = 0.00002",
+                "simulation.revolutions",
+                "limits.max_time_steps",
+                "limits.max_memory_gb",
+            ],
+        );
+        assert!(
+            !e.contains("panicked") && !e.contains("memory allocation of"),
+            "{e}"
+        );
+    }
+    // No staging directory and no new directory; the previous set is untouched.
+    assert!(!dir.path().join("new").exists());
+    assert_eq!(entries(&existing), ["summary.json"]);
+    assert_eq!(
+        std::fs::read_to_string(existing.join("summary.json")).unwrap(),
+        "{}"
+    );
 }

@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::time::{Duration, Instant};
 
-const BIN: &str = env!("CARGO_BIN_EXE_railimpact");
+use common::BIN;
 
 /// The figures compared between sweep.csv and summary.json.
 const FIGURES: [&str; 9] = [

@@ -10,7 +10,7 @@ mod common;
 use std::path::Path;
 use std::process::Command;
 
-const BIN: &str = env!("CARGO_BIN_EXE_railimpact");
+use common::BIN;
 
 fn run(cmd: &mut Command) -> String {
     let out = cmd.output().expect("command starts");

@@ -27,6 +27,11 @@
 //!   (2 sqrt 2 a / dx + 4)(2 sqrt 2 b / dy + 4) for the Hertz semi-axes a, b (the
 //!   interpenetration box plus two elements each side; 800 for the default, the run's first
 //!   box has 777), computed by the contact layer ([`super::Scenario::check_contact_size`]).
+//!
+//! Within the limits, a run's large buffers together (histories, rail roughness profile,
+//! FFT) are probed by one allocation of their total, released at once, so that a machine
+//! with less memory than the limits assume refuses the run with the sizes and the keys
+//! (instead of aborting inside an FFT plan, whose allocations cannot fail gracefully).
 
 use super::{Scenario, ScenarioError, Validation};
 use serde::{Deserialize, Serialize};
@@ -38,6 +43,21 @@ pub const DENSE_COPIES: f64 = 6.0;
 /// f64 values stored per time step and model (time, position, force, eq. 14 force, wheel and
 /// rail displacement, acceleration, three patch values, and the output rows' share).
 pub const HISTORY_F64_PER_STEP: f64 = 12.0;
+
+/// f64 values per sample alive while the rail roughness profile is realised (the profile,
+/// the half spectrum, and the inverse FFT's twiddles and scratch).
+pub const ROUGHNESS_F64_PER_SAMPLE: f64 = 5.0;
+
+/// Try to reserve `bytes` bytes (released at once): the allocator's message if it cannot.
+fn probe_allocation(bytes: f64) -> Result<(), String> {
+    if !(bytes.is_finite() && bytes < isize::MAX as f64) {
+        return Err("more than the address space".into());
+    }
+    let mut probe: Vec<u8> = Vec::new();
+    probe
+        .try_reserve_exact(bytes as usize)
+        .map_err(|e| e.to_string())
+}
 
 /// Stages estimated to take longer than this (s) are announced on stderr.
 const SLOW_STAGE_S: f64 = 5.0;
@@ -261,7 +281,49 @@ impl Scenario {
             fft_keys(),
             self.memory_limit_bytes(),
             "max_memory_gb",
-        )
+        )?;
+        self.probe_run_memory(steps, fft)
+    }
+
+    /// Refuse a run whose large buffers, alive together, cannot be allocated on this machine
+    /// now although they are within the limits (e.g. with the limits raised): one probe
+    /// allocation of their total, released at once (address space only, no page touched), so
+    /// that the run is refused with the sizes and keys instead of aborting in an FFT plan
+    /// (whose allocations cannot fail gracefully) or a history mid-run. The buffers: the
+    /// histories of two models, the rail roughness profile ([`ROUGHNESS_F64_PER_SAMPLE`] per
+    /// sample, one sample per step) and the band analysis' FFT (3 f64 per point).
+    fn probe_run_memory(&self, steps: f64, fft: f64) -> Validation {
+        let histories = 2.0 * HISTORY_F64_PER_STEP * 8.0 * steps;
+        let roughness = ROUGHNESS_F64_PER_SAMPLE * 8.0 * steps;
+        let fft_bytes = 3.0 * 8.0 * fft;
+        let total = histories + roughness + fft_bytes;
+        let cause = match probe_allocation(total) {
+            Ok(()) => return Ok(()),
+            Err(cause) => cause,
+        };
+        Err(ScenarioError::OutOfMemory {
+            what: format!(
+                "the run's large buffers ({histories:.3e} for the time histories of two models \
+                 of {steps:.3e} steps, {roughness:.3e} for the rail roughness profile, \
+                 {fft_bytes:.3e} for the FFT of length {fft:.3e})"
+            ),
+            bytes: total,
+            from: format!(
+                "vehicle.speed_m_s = {}, simulation.time_step_s = {}, simulation.revolutions = \
+                 {}, simulation.run_in_m = {} and signal.band_min_hz = {}; the steps and the \
+                 FFT length are within limits.max_time_steps = {} and limits.max_fft_length = {}",
+                self.vehicle.speed_m_s,
+                self.simulation.time_step_s,
+                self.simulation.revolutions,
+                self.simulation.run_in_m,
+                self.signal.band_min_hz,
+                self.limits.max_time_steps,
+                self.limits.max_fft_length
+            ),
+            limit_key: "max_memory_gb".into(),
+            limit: self.limits.max_memory_gb,
+            cause,
+        })
     }
 
     /// Notes for stderr on the stages this scenario makes slow (estimated over a few seconds

@@ -8,6 +8,9 @@ use railimpact::Scenario;
 use railimpact::app::run_cmd::{ContactChoice, RunCommand};
 use std::path::{Path, PathBuf};
 
+/// The `railimpact` binary built with the tests.
+pub const BIN: &str = env!("CARGO_BIN_EXE_railimpact");
+
 /// The modal cache directory shared by the test binaries (one basis computation per track).
 pub fn modes_dir() -> String {
     env!("CARGO_TARGET_TMPDIR").to_string() + "/modes"
