@@ -40,6 +40,7 @@ pub mod atomic;
 pub mod bem;
 mod byte_reader;
 pub mod contact;
+pub mod dir_lock;
 pub mod error;
 pub mod fft_len;
 pub mod geometry;

@@ -443,3 +443,66 @@ fn buffers_beyond_the_memory_are_refused_with_their_sizes_and_no_staging_is_left
         "{}"
     );
 }
+
+// ---- Family 3, continued: keys that contradict each other or the documented rules.
+
+#[test]
+fn inverted_wheel_roughness_band_is_refused_even_when_switched_off() {
+    for rms in ["0.0", "1e-6"] {
+        let e = refused(&format!(
+            "[wheel_surface.roughness]\nrms_m = {rms}\nmin_wavelength_m = 0.1\n\
+             max_wavelength_m = 0.05\n"
+        ));
+        assert_names(
+            &e,
+            &[
+                "wheel_surface.roughness.max_wavelength_m",
+                "= 0.05",
+                "min_wavelength_m = 0.1",
+            ],
+        );
+    }
+    // Switched off, a band longer than a small wheel is not blamed (the wheel is).
+    scenario("[vehicle]\nwheel_radius_m = 0.01\n[wheel_surface.roughness]\nrms_m = 0.0\n");
+}
+
+#[test]
+fn noise_bands_above_the_mesh_frequency_are_warned_naming_both_keys() {
+    let above = "[noise]\nband_max_hz = 8000.0\n";
+    let w = preflight(&scenario(above)).unwrap();
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert_eq!(w[0].keys, ["noise.band_max_hz", "mesh.max_frequency_hz"]);
+    assert_names(&w[0].message, &["8000 Hz", "5000 Hz"]);
+    // At the mesh's frequency, or with the noise off: no warning.
+    for text in [
+        "[noise]\nband_max_hz = 5000.0\n",
+        "[noise]\nenabled = false\nband_max_hz = 8000.0\n",
+        "[noise]\nband_max_hz = 8000.0\n[mesh]\nmax_frequency_hz = 8000.0\n\
+         element_length_m = 0.01\ncoarse_element_length_m = 0.04\n",
+    ] {
+        assert!(preflight(&scenario(text)).unwrap().is_empty(), "{text}");
+    }
+}
+
+#[test]
+fn roughness_wavelength_off_every_band_centre_is_refused_naming_file_line_and_band() {
+    use railimpact::geometry::rail_roughness::BandRoughness;
+    // 0.0315 m is 0.4 % below the exact centre 10^(-1.5) m; 0.035 m is 10.7 % above it
+    // (and 12 % below 10^(-1.4) = 0.0398 m).
+    let e = BandRoughness::parse_csv(
+        "# measured\nwavelength_m,level_db\n0.04,3\n0.0315,2\n0.035,1\n",
+        "measured.csv",
+    )
+    .unwrap_err()
+    .to_string();
+    assert_names(
+        &e,
+        &[
+            "measured.csv",
+            "line 5, column 1",
+            "10.7 %",
+            "band centre 3.1623e-2 m",
+            "within 3 %",
+        ],
+    );
+}

@@ -433,3 +433,156 @@ fn failed_case_is_recorded_and_counted_in_the_exit_status() {
     }
     assert!(!dir.join("o/cases/case-000001").exists());
 }
+
+/// A one-case Hertz sweep file `one.toml` in `dir` (with `base.toml`).
+fn one_case(dir: &Path) {
+    base(dir);
+    std::fs::write(
+        dir.join("one.toml"),
+        "scenario = \"base.toml\"\ncontact = [\"hertz\"]\n\
+         [[axis]]\nkey = \"vehicle.speed_m_s\"\nvalues = [20.0]\n",
+    )
+    .unwrap();
+}
+
+/// Two sweeps into one directory: the second is refused naming the lock file and the
+/// holder's process id, whether the first holds it (here, deterministically) or was started
+/// at the same instant; a lock file left by a process that ended is taken over, with a note.
+#[test]
+fn a_sweep_directory_is_locked_against_a_second_sweep() {
+    use std::io::Write;
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    one_case(dir);
+    let held = dir.join("held");
+    std::fs::create_dir(&held).unwrap();
+    let lock_path = held.join(".railimpact.lock");
+    let mut lock = std::fs::File::create(&lock_path).unwrap();
+    lock.try_lock().unwrap();
+    writeln!(lock, "{}", std::process::id()).unwrap();
+    let out = railimpact(&["sweep", "one.toml", "--out", "held"], dir);
+    assert_eq!(out.status.code(), Some(1));
+    let e = String::from_utf8_lossy(&out.stderr);
+    assert!(e.contains("lock held/.railimpact.lock"), "{e}");
+    assert!(
+        e.contains(&format!("process {}", std::process::id())),
+        "{e}"
+    );
+    assert!(!held.join("sweep.json").exists());
+    // Released, the file holding the id of a process that has ended: taken over.
+    let mut gone = Command::new("true").spawn().unwrap();
+    gone.wait().unwrap();
+    drop(lock);
+    std::fs::write(&lock_path, format!("{}\n", gone.id())).unwrap();
+    let out = ok(railimpact(&["sweep", "one.toml", "--out", "held"], dir));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains(&format!(
+            "took over the lock held/.railimpact.lock left by process {}",
+            gone.id()
+        )),
+        "{text}"
+    );
+    assert!(held.join("sweep.csv").exists() && !lock_path.exists());
+    // Started together into a new directory: exactly one runs (without the lock both
+    // passed the empty-directory check and wrote it together).
+    for round in 0..3 {
+        let out = format!("race{round}");
+        let spawn = || {
+            Command::new(BIN)
+                .args(["sweep", "one.toml", "--out", &out])
+                .current_dir(dir)
+                .stdout(std::process::Stdio::null())
+                .stderr(std::process::Stdio::piped())
+                .spawn()
+                .unwrap()
+        };
+        let (a, b) = (spawn(), spawn());
+        let results = [a.wait_with_output().unwrap(), b.wait_with_output().unwrap()];
+        let winners = results.iter().filter(|r| r.status.success()).count();
+        assert_eq!(winners, 1, "round {round}");
+        let loser = results.iter().find(|r| !r.status.success()).unwrap();
+        let e = String::from_utf8_lossy(&loser.stderr);
+        assert!(
+            e.contains(".railimpact.lock") || e.contains("already holds a sweep"),
+            "{e}"
+        );
+    }
+}
+
+/// `--resume` refuses a record edited by hand, naming it (and so does `merge`), and with
+/// `--keep-cases` runs again every finished case whose run directory lost its summary.json
+/// or was deleted, naming them; the other records stay byte for byte.
+#[test]
+fn resume_refuses_edited_records_and_restores_lost_case_directories() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    base(dir);
+    std::fs::write(
+        dir.join("three.toml"),
+        "scenario = \"base.toml\"\ncontact = [\"hertz\"]\n\
+         [[axis]]\nkey = \"vehicle.speed_m_s\"\nvalues = [14.0, 17.0, 20.0]\n",
+    )
+    .unwrap();
+    let sweep = |extra: &[&str]| {
+        let mut args = vec![
+            "sweep",
+            "three.toml",
+            "--out",
+            "o",
+            "--keep-cases",
+            "--jobs",
+            "1",
+        ];
+        args.extend_from_slice(extra);
+        railimpact(&args, dir)
+    };
+    ok(sweep(&[]));
+    let before = records(&dir.join("o"));
+    let cases = dir.join("o/cases");
+    std::fs::remove_file(cases.join("case-000001/summary.json")).unwrap();
+    std::fs::remove_dir_all(cases.join("case-000002")).unwrap();
+    let out = ok(sweep(&["--resume"]));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("restored 2 kept case(s)"), "{text}");
+    for c in ["case-000001", "case-000002"] {
+        assert!(
+            text.contains(&format!("o/cases/{c}/summary.json")),
+            "{text}"
+        );
+        assert!(cases.join(c).join("summary.json").is_file(), "{c}");
+    }
+    assert!(text.contains("2 run, 1 finished before"), "{text}");
+    assert_eq!(
+        records(&dir.join("o"))["case-000000.json"],
+        before["case-000000.json"]
+    );
+    // An edited figure of case 0: refused by --resume and by merge, naming the record.
+    let record = dir.join("o/results/case-000000.json");
+    let text = std::fs::read_to_string(&record).unwrap();
+    let (head, rows) = read_csv(&dir.join("o/sweep.csv"));
+    let peak = &rows[0][head
+        .iter()
+        .position(|h| h == "peak_contact_force_n")
+        .unwrap()];
+    assert!(text.contains(&format!("\"{peak}\"")), "{text}");
+    std::fs::write(&record, text.replace(&format!("\"{peak}\""), "\"99999.0\"")).unwrap();
+    for out in [
+        sweep(&["--resume"]),
+        railimpact(&["sweep", "merge", "o", "--out", "m"], dir),
+    ] {
+        assert!(!out.status.success());
+        let e = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            e.contains("o/results/case-000000.json was edited")
+                && e.contains("delete the file to run case 0 again"),
+            "{e}"
+        );
+    }
+    // Deleted, the record's case runs again and gives the original rows.
+    std::fs::remove_file(&record).unwrap();
+    let out = ok(sweep(&["--resume"]));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("1 run, 2 finished before"));
+    let (_, again) = read_csv(&dir.join("o/sweep.csv"));
+    assert_eq!(&again[0][..5], &rows[0][..5]);
+}

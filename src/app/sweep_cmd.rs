@@ -3,18 +3,26 @@
 //!
 //! Output directory:
 //! - `sweep.json`: the manifest (sweep fingerprint, case count, axes, models, shard);
-//! - `results/case-NNNNNN.json`: one record per finished case (its sweep.csv rows), written
-//!   atomically as the case completes, so a killed sweep loses at most the running cases and
-//!   `--resume` recomputes no case that finished without error;
+//! - `results/case-NNNNNN.json`: one record per finished case (its sweep.csv rows and their
+//!   SHA-256 checksum), written atomically as the case completes, so a killed sweep loses at
+//!   most the running cases and `--resume` recomputes no case that finished without error; a
+//!   record whose rows no longer match their checksum (edited by hand) is refused by name,
+//!   by `--resume` and by `merge`: its numbers can neither be trusted nor silently replaced
+//!   (deleting it makes `--resume` run the case again);
 //! - `sweep.csv`: the records of this directory in case order; `sweep.png/.svg`: its plots;
 //! - `cases/case-NNNNNN/` with `--keep-cases`: each case's run directory (as `railimpact run`
-//!   writes it, without summary.json).
+//!   writes it); `--resume --keep-cases` runs again, and names, every finished case whose
+//!   directory or `summary.json` is missing;
+//! - `.railimpact.lock` while the sweep runs ([`crate::dir_lock`]): a second sweep into the
+//!   same directory is refused naming it.
 //!
-//! Nothing is written before the sweep file, every case, the options and the directory's
-//! state have been checked.
+//! Nothing but the directory and its lock is written before the sweep file, every case, the
+//! options and the directory's state have been checked.
 
+use crate::app::run_cmd::SUMMARY_FILE;
 use crate::app::run_cmd::write_output_set;
 use crate::atomic::{OutputSet, write_string_atomic};
+use crate::dir_lock::DirLock;
 use crate::output::plot::{Axis, LineChart, Mark, Series};
 use crate::output::run_plots::model_label;
 use crate::sweep::run::{CaseError, CaseOutcome, run_cases};
@@ -23,6 +31,7 @@ use crate::track::ModalCache;
 use anyhow::{Context, Result, anyhow, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
@@ -65,7 +74,7 @@ pub const MANIFEST: &str = "sweep.json";
 /// Name of the results table.
 pub const TABLE: &str = "sweep.csv";
 const RESULTS_DIR: &str = "results";
-const FORMAT: &str = "railimpact-sweep-2";
+const FORMAT: &str = "railimpact-sweep-3";
 
 /// The fixed result columns of sweep.csv between `model` and `status`.
 pub use crate::sweep::run::FIGURE_COLUMNS;
@@ -119,6 +128,20 @@ struct Record {
     message: String,
     wall_s: f64,
     rows: Vec<Vec<String>>,
+    /// SHA-256 (hex) of the fingerprint, case, status, message and rows ([`record_checksum`]).
+    checksum: String,
+}
+
+/// The checksum of a record's content: SHA-256 of the JSON text of (fingerprint, case,
+/// status, message, rows), all strings and integers, so it survives the JSON round trip
+/// exactly (`wall_s` is left out: its number is in the rows' text).
+fn record_checksum(r: &Record) -> String {
+    let body = (&r.fingerprint, r.case, &r.status, &r.message, &r.rows);
+    let text = serde_json::to_string(&body).unwrap_or_default();
+    Sha256::digest(text.as_bytes())
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
 }
 
 /// The header of sweep.csv.
@@ -178,6 +201,15 @@ fn read_records(dir: &Path, fingerprint: &str) -> Result<BTreeMap<usize, Record>
                 "{} belongs to another sweep (fingerprint {}, expected {fingerprint})",
                 path.display(),
                 r.fingerprint
+            );
+        }
+        if record_checksum(&r) != r.checksum {
+            bail!(
+                "{} was edited after the sweep wrote it: its rows do not match their checksum; \
+                 refused rather than used or silently run again (its numbers cannot be \
+                 trusted); delete the file to run case {} again with --resume",
+                path.display(),
+                r.case
             );
         }
         out.insert(r.case, r);
@@ -248,14 +280,22 @@ fn record_of(sweep: &Sweep, fingerprint: &str, outcome: &CaseOutcome) -> Record 
             ("error", message, rows)
         }
     };
-    Record {
+    let mut record = Record {
         fingerprint: fingerprint.to_string(),
         case: outcome.index,
         status: status.to_string(),
         message,
         wall_s: outcome.wall_s,
         rows,
-    }
+        checksum: String::new(),
+    };
+    record.checksum = record_checksum(&record);
+    record
+}
+
+/// The directory `--keep-cases` writes case `case` to.
+fn case_dir(dir: &Path, case: usize) -> PathBuf {
+    dir.join("cases").join(format!("case-{case:06}"))
 }
 
 /// Write sweep.csv from the records (case order) and the plots; returns the files written.
@@ -482,6 +522,9 @@ pub fn run(opts: &SweepOptions) -> Result<SweepReport> {
         }
     }
     let dir = &opts.out_dir;
+    // Before the directory's state is read: a second sweep started at the same instant is
+    // refused here, not after both found the directory empty.
+    let lock = DirLock::acquire(dir, "railimpact sweep")?;
     let manifest = Manifest {
         format: FORMAT.to_string(),
         fingerprint: fingerprint.clone(),
@@ -523,10 +566,20 @@ pub fn run(opts: &SweepOptions) -> Result<SweepReport> {
     let mine: Vec<usize> = (0..sweep.cases.len())
         .filter(|i| shard.is_none_or(|s| i % s.count == s.index))
         .collect();
+    // With --keep-cases a finished case whose run directory is incomplete is run again.
+    let lost: Vec<usize> = mine
+        .iter()
+        .copied()
+        .filter(|i| {
+            opts.keep_cases
+                && done.get(i).is_some_and(|r| r.status == "ok")
+                && !case_dir(dir, *i).join(SUMMARY_FILE).is_file()
+        })
+        .collect();
     let todo: Vec<usize> = mine
         .iter()
         .copied()
-        .filter(|i| done.get(i).is_none_or(|r| r.status != "ok"))
+        .filter(|i| done.get(i).is_none_or(|r| r.status != "ok") || lost.contains(i))
         .collect();
     let resumed = mine.len() - todo.len();
     write_string_atomic(
@@ -556,7 +609,7 @@ pub fn run(opts: &SweepOptions) -> Result<SweepReport> {
                 if opts.keep_cases
                     && let Some(full) = full
                 {
-                    let case_dir = dir.join("cases").join(format!("case-{:06}", outcome.index));
+                    let case_dir = case_dir(dir, outcome.index);
                     let written = OutputSet::begin(&case_dir).and_then(|set| {
                         let began = Instant::now()
                             .checked_sub(std::time::Duration::from_secs_f64(outcome.wall_s))
@@ -618,9 +671,29 @@ pub fn run(opts: &SweepOptions) -> Result<SweepReport> {
     let shard_text = shard.map_or(String::new(), |s| {
         format!(" (shard {}/{} of {})", s.index, s.count, sweep.cases.len())
     });
+    let mut notes = String::new();
+    if let Some(pid) = lock.stale_pid() {
+        notes += &format!(
+            "note: took over the lock {} left by process {pid}, which ended without releasing \
+             it (killed?)\n",
+            lock.path().display()
+        );
+    }
+    if !lost.is_empty() {
+        let names: Vec<String> = lost
+            .iter()
+            .map(|&i| case_dir(dir, i).join(SUMMARY_FILE).display().to_string())
+            .collect();
+        notes += &format!(
+            "restored {} kept case(s) whose run directory was incomplete (missing {})\n",
+            lost.len(),
+            names.join(", ")
+        );
+    }
+    drop(lock);
     let text = format!(
-        "railimpact sweep: {} cases{shard_text}: {} run, {resumed} finished before, {failed} \
-         failed; {:.1} s on {jobs} thread(s)\nwrote {}\n",
+        "{notes}railimpact sweep: {} cases{shard_text}: {} run, {resumed} finished before, \
+         {failed} failed; {:.1} s on {jobs} thread(s)\nwrote {}\n",
         mine.len(),
         todo.len(),
         start.elapsed().as_secs_f64(),

@@ -5,7 +5,8 @@
 //! lambda_b, i.e. the mean square of the roughness in band b is r_b^2 = (1 um)^2 10^(L_b/10);
 //! band b holds the wavenumbers 1/lambda within 10^((m_b +- 1/2)/10) per metre around its exact
 //! centre 10^(m_b/10) (one-third octaves, base 10, as the frequency bands of IEC 61260 with
-//! f = V/lambda; nominal wavelengths are matched to the nearest exact centre within 3 %). Built in: the ISO 3095:2013 limit
+//! f = V/lambda; nominal wavelengths are matched to the nearest exact centre within 3 %, a
+//! file's wavelength further from every centre is refused). Built in: the ISO 3095:2013 limit
 //! spectrum as tabulated from 2000 mm to 0.8 mm by CNOSSOS-EU (Commission Directive (EU)
 //! 2015/996, Appendix G, Table G-1, rail roughness class "E: EN ISO 3095:2013 (well maintained
 //! and very smooth)", reprinted by Delegated Directive (EU) 2021/1226, Annex point (20)(a)),
@@ -73,6 +74,16 @@ pub struct RoughnessProfile {
 /// exact centre 10^(m/10) per metre (base 10, as the frequency bands of IEC 61260).
 fn band_index(lambda_m: f64) -> i32 {
     (10.0 * (1.0 / lambda_m).log10()).round() as i32
+}
+
+/// Largest relative distance of a file's wavelength from its band's exact centre (the
+/// nominal centres of the base-10 series lie within 1 % of the exact ones, e.g. 0.8 mm for
+/// 10^(-3.1) m = 0.794 mm).
+const CENTRE_TOLERANCE: f64 = 0.03;
+
+/// The exact centre wavelength 10^(-m/10) m of the band of `lambda_m` ([`band_index`]).
+fn band_centre_m(lambda_m: f64) -> f64 {
+    10f64.powf(-(band_index(lambda_m) as f64) / 10.0)
 }
 
 /// The wavenumber band (1/m) of nominal centre wavelength `lambda_m`: 10^((m +- 1/2)/10)
@@ -350,6 +361,18 @@ impl BandRoughness {
                     format!("level {level} dB re 1 um: expected a value in [-100, 100]"),
                 ));
             }
+            let centre_m = band_centre_m(lambda);
+            if (lambda / centre_m - 1.0).abs() > CENTRE_TOLERANCE {
+                return Err(at(
+                    1,
+                    format!(
+                        "wavelength {lambda} m is {:.1} % from the nearest one-third-octave band \
+                         centre {centre_m:.4e} m: expected a band centre within {} %",
+                        100.0 * (lambda / centre_m - 1.0).abs(),
+                        100.0 * CENTRE_TOLERANCE
+                    ),
+                ));
+            }
             if let Some(&prev) = wavelength_m.last() {
                 if band_index(lambda) == band_index(prev) {
                     return Err(at(
@@ -605,6 +628,12 @@ mod tests {
                 "(0, 100]",
             ),
             ("wavelength_m,level_db\n0.1,5,6\n", "line 2", "expected 2"),
+            // 0.09 m: 10 % below the nearest centre 0.1 m (13 % above 10^(-1.1) = 0.0794 m).
+            (
+                "wavelength_m,level_db\n0.1,5\n0.09,4\n",
+                "line 3, column 1",
+                "10.0 % from the nearest one-third-octave band centre 1.0000e-1 m",
+            ),
             ("wavelength_m,level_db\n", "r.csv", "no band"),
         ];
         for (text, place, what) in cases {

@@ -15,7 +15,10 @@
 //!   than [`MIN_STEPS_PER_FLAT`] steps over the shortest theoretical flat is an error (the
 //!   impact is not resolved: forces many times too large), fewer than
 //!   [`GOOD_STEPS_PER_FLAT`] a warning; fewer than [`MIN_STEPS_PER_WAVELENGTH`] steps per
-//!   shortest roughness wavelength (with roughness on) a warning.
+//!   shortest roughness wavelength (with roughness on) a warning;
+//! - noise bands above the mesh's frequency (`noise.band_max_hz` > `mesh.max_frequency_hz`,
+//!   with the noise on) are a warning: the signal bands are held to the mesh (an error), the
+//!   noise bands may reach above it for a study of the trend, flagged.
 
 use super::{Scenario, ScenarioError, Validation};
 use serde::Serialize;
@@ -188,6 +191,17 @@ impl Scenario {
                     r.min_wavelength_m / travel,
                     r.min_wavelength_m,
                     travel * 1e3
+                ),
+            });
+        }
+        if self.noise.enabled && self.noise.band_max_hz > self.mesh.max_frequency_hz {
+            out.push(ScenarioWarning {
+                keys: vec!["noise.band_max_hz".into(), "mesh.max_frequency_hz".into()],
+                message: format!(
+                    "the noise bands reach {} Hz, above the {} Hz the track mesh is built for: \
+                     the rail's response and sound power in the bands above are not resolved \
+                     by the mesh (raise mesh.max_frequency_hz, or lower noise.band_max_hz)",
+                    self.noise.band_max_hz, self.mesh.max_frequency_hz
                 ),
             });
         }

@@ -180,11 +180,20 @@ impl WheelSurfaceConfig {
             "wheel_surface.roughness.max_wavelength_m",
             r.max_wavelength_m,
         )?;
-        // The band must fit the wheel only when roughness is on: a switched-off roughness
-        // must not be blamed for a small wheel.
-        if r.rms_m > 0.0
-            && !(r.max_wavelength_m > r.min_wavelength_m && r.max_wavelength_m <= circumference)
-        {
+        // An inverted band is nonsense whatever the rms; the band must fit the wheel only
+        // when roughness is on: a switched-off roughness must not be blamed for a small wheel.
+        if r.max_wavelength_m <= r.min_wavelength_m {
+            return Err(ScenarioError::invalid(
+                "wheel_surface.roughness.max_wavelength_m",
+                r.max_wavelength_m,
+                format!(
+                    "more than wheel_surface.roughness.min_wavelength_m = {} (the band runs \
+                     from min to max, also when rms_m = 0)",
+                    r.min_wavelength_m
+                ),
+            ));
+        }
+        if r.rms_m > 0.0 && r.max_wavelength_m > circumference {
             return Err(ScenarioError::invalid(
                 "wheel_surface.roughness.max_wavelength_m",
                 r.max_wavelength_m,
