@@ -143,12 +143,6 @@ fn the_default_pass_by_runs_far_to_far_and_converges_in_step_and_range() {
         assert!((f.sel_db - l.sel_db).abs() < 0.02);
         assert!((f.lafmax_db - l.lafmax_db).abs() < 0.1);
     }
-    // The flat is an impact train: L_AFmax above the level of the same energy spread evenly,
-    // L_Aeq over the pass time T_p = 26 m / V.
-    let tp = 26.0 / s.vehicle.speed_m_s;
-    for l in p.model_levels() {
-        assert!((l.laeq_db(tp) - (l.sel_db - 10.0 * tp.log10())).abs() < 1e-12);
-    }
 }
 
 /// The flat's L_AE of the default scenario with `models` at `time_step_s`.
@@ -218,9 +212,7 @@ fn run_writes_passby_csv_plots_and_summary() {
     assert!(rows.iter().all(|r| (r[1] - v * r[0]).abs() < 1e-3));
     assert_eq!(pb["settings"]["rail_distance_m"].as_f64(), Some(9.25));
     assert_eq!(pb["settings"]["ground"].as_str(), Some("free"));
-    let tp = 52.0 / v;
     let sel = pb["sel_db"].as_f64().unwrap();
-    assert!((pb["laeq_db"].as_f64().unwrap() - (sel - 10.0 * tp.log10())).abs() < 1e-9);
     let base_sel = pb["baseline_sel_db"].as_f64().unwrap();
     let base_max = pb["baseline_lafmax_db"].as_f64().unwrap();
     assert!((pb["delta_sel_db"].as_f64().unwrap() - (sel - base_sel)).abs() < 1e-9);

@@ -25,6 +25,15 @@ fn header(path: &Path) -> String {
         .to_string()
 }
 
+/// The column `name` of a CSV file written by the run.
+fn column(path: &Path, name: &str) -> Vec<f64> {
+    let mut r = csv::Reader::from_path(path).unwrap();
+    let i = r.headers().unwrap().iter().position(|h| h == name).unwrap();
+    r.records()
+        .map(|rec| rec.unwrap()[i].parse().unwrap())
+        .collect()
+}
+
 #[test]
 fn run_writes_the_documented_files() {
     let dir = tempfile::tempdir().unwrap();
@@ -67,6 +76,40 @@ fn run_writes_the_documented_files() {
         }
         // The flat's impact is in the window: the peak is well above the static load.
         assert!(m["peak_contact_force_n"].as_f64().unwrap() > 66e3);
+        // The summary's figures are those of the histories written next to it: force to the
+        // CSV's 1 mN, acceleration to its 7 significant digits, the loss of contact as the
+        // rows at zero force times the time step.
+        let force = column(&out.join("contact_force.csv"), &format!("{model}_force_n"));
+        let accel = column(&out.join("rail_acceleration.csv"), &format!("{model}_m_s2"));
+        let time = column(&out.join("contact_force.csv"), "time_s");
+        let num = |key: &str| m[key].as_f64().unwrap();
+        let max = force.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let min = force.iter().copied().fold(f64::INFINITY, f64::min);
+        assert!(
+            (num("peak_contact_force_n") - max).abs() <= 5e-4 + 1e-9,
+            "{model}"
+        );
+        assert!(
+            (num("min_contact_force_n") - min).abs() <= 5e-4 + 1e-9,
+            "{model}"
+        );
+        let a_max = accel.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        let a_peak = num("peak_rail_acceleration_m_s2");
+        assert!(
+            (a_peak - a_max).abs() <= 5e-7 * a_max,
+            "{model}: {a_peak} vs {a_max}"
+        );
+        let lost = force.iter().filter(|&&f| f <= 0.0).count() as f64;
+        let h = (time[time.len() - 1] - time[0]) / (time.len() - 1) as f64;
+        assert!(
+            lost > 0.0,
+            "{model}: the flat's impact has a loss of contact"
+        );
+        let loss = num("contact_loss_duration_s");
+        assert!(
+            (loss - lost * h).abs() < 1e-9,
+            "{model}: {loss} vs {lost} x {h}"
+        );
     }
     for key in ["modal_basis_s", "hertz_s", "nonhertz_s", "total_s"] {
         assert!(summary["timing"][key].is_number(), "timing.{key} missing");
