@@ -393,3 +393,85 @@ fn a_flexible_wheel_with_stiff_modes_is_the_rigid_wheel() {
     // The real wheel's modes do change the force (the check could not pass by accident).
     assert!(worst(&soft) > 0.01 * fmax);
 }
+
+/// The Hertz model over a fresh 50 mm flat at 60.5 km/h against closed-form bounds for a rigid
+/// wheel of mass M under the preload F0 (free fall a = F0 / M once the contact is lost):
+/// - on a rigid rail the wheel leaves at the leading edge and lands when
+///   a t^2 / 2 = d(x(t)), the chord's depth d(x) = (L^2/4 - x^2) / (2 R) at x = -L/2 + V t:
+///   t_flight = L V / (R a + V^2), the relative landing velocity v = V L / (2 R);
+/// - a mass M landing at v on the Hertz spring F = C_H delta^(3/2) under F0 stops at
+///   M v^2 / 2 + F0 delta = (2/5) C_H delta^(5/2), F_max = C_H delta^(3/2) (Johnson, Contact
+///   Mechanics, 1985, sec. 11.4, with the preload's work added).
+#[test]
+fn fresh_flat_flight_and_impact_against_the_rigid_rail_closed_forms() {
+    let mut s = Scenario::default();
+    s.wheel.model = railimpact::scenario::WheelModelKind::Rigid;
+    s.wheel_surface.measured_map.clear();
+    s.noise.roughness = "none".into();
+    s.noise.baseline = false;
+    s.wheel_surface.flats = vec![railimpact::scenario::FlatConfig {
+        shape: railimpact::scenario::FlatShape::Fresh,
+        length_m: 0.05,
+        depth_m: 0.0,
+        centre_arc_m: 1.0,
+    }];
+    s.simulation.revolutions = 0.1;
+    s.simulation.run_in_m = 0.1;
+    let p = Prepared::new(s, &common::modal_cache()).unwrap();
+    let h = p.simulate(&[ContactModel::Hertz], &|_, _| {}).unwrap().0;
+    let hist = &h[0];
+    let s = p.scenario();
+    let (v, r, m, f0) = (
+        s.vehicle.speed_m_s,
+        s.vehicle.wheel_radius_m,
+        s.vehicle.wheel_mass_kg,
+        s.vehicle.static_load_n,
+    );
+    let l = 0.05;
+    let a = f0 / m;
+    let t_rigid = l * v / (r * a + v * v);
+    let v_rigid = v * l / (2.0 * r);
+    let dt = p.layout().time_step_s;
+    let f = &hist.contact_force_n;
+    let off = f.iter().position(|&x| x <= 0.0).expect("loss of contact");
+    let on = off + f[off..].iter().position(|&x| x > 0.0).expect("landing");
+    let flight = (on - off) as f64 * dt;
+    let gap_rate = |n: usize| {
+        ((hist.wheel_displacement_m[n] - hist.rail_displacement_m[n])
+            - (hist.wheel_displacement_m[n - 1] - hist.rail_displacement_m[n - 1]))
+            / dt
+    };
+    let v_land = gap_rate(on);
+    let c_h = railimpact::simulation::hertz_contact(s)
+        .unwrap()
+        .c_h_n_per_m1_5;
+    let hertz_peak = |v: f64| {
+        // Bisection on (2/5) C delta^(5/2) - F0 delta - M v^2 / 2 = 0 (increasing past its
+        // minimum, which lies below the static approach).
+        let g = |d: f64| 0.4 * c_h * d.powf(2.5) - f0 * d - 0.5 * m * v * v;
+        let (mut lo, mut hi) = ((f0 / c_h).powf(2.0 / 3.0), 1e-2);
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if g(mid) > 0.0 { hi = mid } else { lo = mid }
+        }
+        c_h * lo.powf(1.5)
+    };
+    let peak_after = f[on..].iter().copied().fold(0.0, f64::max);
+    eprintln!(
+        "fresh flat: flight {flight:.6} s (rigid rail {t_rigid:.6} s), landing velocity \
+         {v_land:.4} m/s (rigid rail {v_rigid:.4}), peak {peak_after:.0} N; Hertz mass-spring \
+         peak at the rigid-rail velocity {:.0} N, at the measured one {:.0} N",
+        hertz_peak(v_rigid),
+        hertz_peak(v_land)
+    );
+    // The rail rises as it is unloaded and meets the falling wheel early: the flight and the
+    // landing velocity are below the rigid rail's (measured 0.98 ms vs 2.73 ms, 0.15 m/s vs
+    // 0.91 m/s), and both are real (a flight of several steps, a closing gap at landing).
+    assert!(flight > 10.0 * dt && flight < t_rigid, "flight {flight} s");
+    assert!(v_land > 0.0 && v_land < v_rigid, "landing at {v_land} m/s");
+    // A rail that yields under the landing wheel takes less force than a rigid foundation
+    // under the same mass and velocity (measured 117.8 kN vs 191.0 kN), and the landing
+    // is an impact (measured 3.6 F0).
+    assert!(peak_after < hertz_peak(v_land), "peak {peak_after} N");
+    assert!(peak_after > 2.0 * f0, "peak {peak_after} N");
+}

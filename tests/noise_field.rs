@@ -92,8 +92,9 @@ fn field_is_complete_on_the_production_track() {
             "{what}: production vs doubled track {worst:.4} dB; drops {:.1} / {:.1} dB",
             prod.field_end_drop_db, long.field_end_drop_db
         );
+        // Measured 0.0157 dB (rail) and 0.0136 dB (sleepers): 0.05 dB is three times that.
         assert!(
-            worst < 0.5,
+            worst < 0.05,
             "{what}: production vs doubled track differ by {worst} dB"
         );
     }

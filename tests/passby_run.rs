@@ -97,10 +97,11 @@ fn one_point_source_in_place_of_the_field_gives_the_closed_form() {
 #[test]
 fn the_default_pass_by_runs_far_to_far_and_converges_in_step_and_range() {
     // Both models of the default run: L_pAF at both ends of the automatic range at least
-    // 20 dB below L_AFmax; doubling the distance range moves SEL by < 0.3 dB (the issue's
-    // criterion; the 30 dB range leaves < 0.1 dB for a point source) and L_AFmax by < 0.01 dB;
-    // halving the pass-by step (4 ms -> 2 ms) moves SEL by < 0.02 dB and L_AFmax by
-    // < 0.1 dB (the step smears each impact's rise of the F reading over one step).
+    // 20 dB below L_AFmax; doubling the distance range moves SEL by < 0.1 dB (measured
+    // +0.040 dB in all four cases: the 30 dB range leaves < 0.1 dB for a point source) and
+    // L_AFmax by < 0.01 dB (measured < 0.0001 dB); halving the pass-by step (4 ms -> 2 ms)
+    // moves SEL by < 0.002 dB (measured 0.0002 dB) and L_AFmax by < 0.1 dB (measured
+    // 0.035 dB: the step smears each impact's rise of the F reading over one step).
     let s = common::default_scenario();
     let r = run(
         &s,
@@ -138,9 +139,9 @@ fn the_default_pass_by_runs_far_to_far_and_converges_in_step_and_range() {
             f.lafmax_db - l.lafmax_db,
             f.sel_db - l.sel_db
         );
-        assert!((d.sel_db - l.sel_db).abs() < 0.3);
+        assert!((d.sel_db - l.sel_db).abs() < 0.1);
         assert!((d.lafmax_db - l.lafmax_db).abs() < 0.01);
-        assert!((f.sel_db - l.sel_db).abs() < 0.02);
+        assert!((f.sel_db - l.sel_db).abs() < 0.002);
         assert!((f.lafmax_db - l.lafmax_db).abs() < 0.1);
     }
 }
@@ -163,21 +164,24 @@ fn sel_at_step(models: Vec<ContactModel>, time_step_s: f64) -> Vec<f64> {
 
 #[test]
 fn the_hertz_pass_by_converges_in_the_time_step() {
-    // Default scenario, Hertz model, dt = 20 us and 10 us: L_AE within 0.3 dB.
+    // Default scenario, Hertz model, dt = 20 us and 10 us: L_AE within 0.02 dB (measured
+    // 88.3200 vs 88.3164 dB, 0.0036 dB).
     let a = sel_at_step(vec![ContactModel::Hertz], 2e-5);
     let b = sel_at_step(vec![ContactModel::Hertz], 1e-5);
     println!("Hertz L_AE: dt 20 us {:.3} dB, 10 us {:.3} dB", a[0], b[0]);
-    assert!((a[0] - b[0]).abs() < 0.3);
+    assert!((a[0] - b[0]).abs() < 0.02);
 }
 
 #[test]
-#[ignore = "both models at half the time step: ~30 s of CPU (docs/verification.md, Impact noise)"]
+#[ignore = "both models at half the time step: 37 s on the 2-core VM, over the 20 s budget of a \
+            default test (the Hertz model alone runs above); docs/verification.md, Impact noise"]
 fn the_default_pass_by_converges_in_the_time_step() {
+    // Measured: 88.3200 / 88.3164 dB (Hertz), 90.1848 / 90.1792 dB (non-Hertz, 0.0056 dB).
     let a = sel_at_step(vec![ContactModel::Hertz, ContactModel::NonHertz], 2e-5);
     let b = sel_at_step(vec![ContactModel::Hertz, ContactModel::NonHertz], 1e-5);
     println!("L_AE (Hertz, non-Hertz): dt 20 us {a:?}, 10 us {b:?}");
     for (x, y) in a.iter().zip(&b) {
-        assert!((x - y).abs() < 0.3);
+        assert!((x - y).abs() < 0.02);
     }
 }
 

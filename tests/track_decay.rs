@@ -73,7 +73,7 @@ fn formula1_returns_the_rate_of_an_exponential_field() {
 }
 
 /// The lengthened track is long enough: making it 1.5 times longer changes no band's
-/// Formula 1 value by 2 % (the criterion; measured < 0.01 %).
+/// Formula 1 value by 2e-4 (measured 4.3e-5, in the worst band).
 #[test]
 fn fe_decay_rate_does_not_depend_on_the_track_length() {
     let s = Scenario::default();
@@ -83,6 +83,14 @@ fn fe_decay_rate_does_not_depend_on_the_track_length() {
     longer.mesh.bays = (3 * base.track_bays).div_ceil(4) * 2;
     let track = TrackModel::new(&longer).unwrap();
     let fe = decay::fe_decay_rates(&track, 0.66, &edges(), DECAY_POINTS_PER_BAND).unwrap();
+    let worst = base
+        .fe
+        .decay_db_per_m
+        .iter()
+        .zip(&fe.decay_db_per_m)
+        .map(|(a, c)| (c / a - 1.0).abs())
+        .fold(0.0, f64::max);
+    eprintln!("track 1.5 times longer: largest band change {worst:.3e}");
     for (b, (a, c)) in base
         .fe
         .decay_db_per_m
@@ -91,7 +99,7 @@ fn fe_decay_rate_does_not_depend_on_the_track_length() {
         .enumerate()
     {
         assert!(
-            (c / a - 1.0).abs() < 0.02,
+            (c / a - 1.0).abs() < 2e-4,
             "band {}: {a} vs {c}",
             bands()[b].0
         );
