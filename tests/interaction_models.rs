@@ -152,16 +152,7 @@ fn nonhertz_runs_over_a_fresh_flat() {
     // elements, which must not stop the solver (a regression test). At 60.5 km/h, far above the
     // rigid-track loss-of-contact speed (~18 km/h for a 50 mm flat), both models lose contact
     // and land with an impact.
-    let mut s = Scenario::default();
-    s.wheel_surface.measured_map.clear();
-    s.wheel_surface.flats = vec![railimpact::scenario::FlatConfig {
-        shape: railimpact::scenario::FlatShape::Fresh,
-        length_m: 0.05,
-        depth_m: 0.0,
-        centre_arc_m: 1.0,
-    }];
-    s.simulation.revolutions = 0.1;
-    s.simulation.run_in_m = 0.1;
+    let s = common::fresh_flat_scenario(0.05, 0.1);
     let p = Prepared::new(s, &common::modal_cache()).unwrap();
     let h = p
         .simulate(&[ContactModel::Hertz, ContactModel::NonHertz], &|_, _| {})
@@ -252,16 +243,7 @@ fn series_coupled_nonhertz_step_matches_scalar_iteration() {
 /// The default scenario (flexible wheel) with a fresh 50 mm flat, a short window and a
 /// quarter of the default time step ([`STEP_FRACTION`]).
 fn fresh_flat_flexible() -> Prepared {
-    let mut s = Scenario::default();
-    s.wheel_surface.measured_map.clear();
-    s.wheel_surface.flats = vec![railimpact::scenario::FlatConfig {
-        shape: railimpact::scenario::FlatShape::Fresh,
-        length_m: 0.05,
-        depth_m: 0.0,
-        centre_arc_m: 1.0,
-    }];
-    s.simulation.revolutions = 0.15;
-    s.simulation.run_in_m = 0.1;
+    let mut s = common::fresh_flat_scenario(0.05, 0.15);
     s.simulation.time_step_s *= STEP_FRACTION;
     Prepared::new(s, &common::modal_cache()).unwrap()
 }
@@ -404,19 +386,10 @@ fn a_flexible_wheel_with_stiff_modes_is_the_rigid_wheel() {
 ///   Mechanics, 1985, sec. 11.4, with the preload's work added).
 #[test]
 fn fresh_flat_flight_and_impact_against_the_rigid_rail_closed_forms() {
-    let mut s = Scenario::default();
+    let mut s = common::fresh_flat_scenario(0.05, 0.1);
     s.wheel.model = railimpact::scenario::WheelModelKind::Rigid;
-    s.wheel_surface.measured_map.clear();
     s.noise.roughness = "none".into();
     s.noise.baseline = false;
-    s.wheel_surface.flats = vec![railimpact::scenario::FlatConfig {
-        shape: railimpact::scenario::FlatShape::Fresh,
-        length_m: 0.05,
-        depth_m: 0.0,
-        centre_arc_m: 1.0,
-    }];
-    s.simulation.revolutions = 0.1;
-    s.simulation.run_in_m = 0.1;
     let p = Prepared::new(s, &common::modal_cache()).unwrap();
     let h = p.simulate(&[ContactModel::Hertz], &|_, _| {}).unwrap().0;
     let hist = &h[0];

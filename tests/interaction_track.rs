@@ -57,6 +57,29 @@ fn hertz<'a>(s: &Scenario, line: &'a RoughnessLine) -> HertzLaw<'a> {
     HertzLaw::new(hertz_contact(s).unwrap(), line)
 }
 
+/// The modal loop with the paper's rigid wheel, the accelerometer at x = 0, no progress
+/// report and no cancellation.
+fn rigid_wheel_run(
+    modal: &railimpact::interaction::ModalTrack,
+    path: &TrackPath,
+    wheel: railimpact::interaction::Wheel,
+    layout: &RunLayout,
+    law: &mut HertzLaw,
+) -> railimpact::interaction::History {
+    modal_loop::simulate(
+        modal,
+        path,
+        wheel,
+        &WheelModes::rigid(),
+        layout,
+        0.0,
+        law,
+        &mut |_| {},
+        None,
+    )
+    .unwrap()
+}
+
 #[test]
 fn modal_and_newmark_agree_on_fe_track() {
     let mut s = Scenario::default();
@@ -72,18 +95,13 @@ fn modal_and_newmark_agree_on_fe_track() {
     let path = path_along(&layout);
     let t_path = t.elapsed();
     let t = Instant::now();
-    let hm = modal_loop::simulate(
+    let hm = rigid_wheel_run(
         &modal,
         &path,
         wheel,
-        &WheelModes::rigid(),
         &layout,
-        0.0,
         &mut hertz(&s, &dip(&s, 0.3e-3)),
-        &mut |_| {},
-        None,
-    )
-    .unwrap();
+    );
     let t_modal = t.elapsed();
     let t = Instant::now();
     let hn = newmark::simulate(
@@ -154,18 +172,7 @@ fn smooth_wheel_has_no_element_ripple() {
     let path = path_along(&layout);
     let smooth_line = dip(&s, 0.0);
     let mut smooth = hertz(&s, &smooth_line);
-    let h = modal_loop::simulate(
-        &modal,
-        &path,
-        wheel,
-        &WheelModes::rigid(),
-        &layout,
-        0.0,
-        &mut smooth,
-        &mut |_| {},
-        None,
-    )
-    .unwrap();
+    let h = rigid_wheel_run(&modal, &path, wheel, &layout, &mut smooth);
     let f0 = s.vehicle.static_load_n;
     // Mean over a whole number of sleeper bays.
     let bay_samples =
@@ -203,18 +210,7 @@ fn halving_the_time_step_changes_the_peak_force_little() {
         let path = path_along(&layout);
         let line = dip(&s, 0.3e-3);
         let mut law = hertz(&s, &line);
-        let h = modal_loop::simulate(
-            &modal,
-            &path,
-            wheel,
-            &WheelModes::rigid(),
-            &layout,
-            0.0,
-            &mut law,
-            &mut |_| {},
-            None,
-        )
-        .unwrap();
+        let h = rigid_wheel_run(&modal, &path, wheel, &layout, &mut law);
         h.contact_force_n.iter().cloned().fold(0.0, f64::max)
     };
     let h = Scenario::default().simulation.time_step_s;

@@ -311,17 +311,17 @@ impl Scenario {
             from: format!(
                 "vehicle.speed_m_s = {}, simulation.time_step_s = {}, simulation.revolutions = \
                  {}, simulation.run_in_m = {} and signal.band_min_hz = {}; the steps and the \
-                 FFT length are within limits.max_time_steps = {} and limits.max_fft_length = {}",
+                 FFT length are within limits.max_time_steps = {} and limits.max_fft_length = {}, \
+                 the bytes within limits.max_memory_gb = {}",
                 self.vehicle.speed_m_s,
                 self.simulation.time_step_s,
                 self.simulation.revolutions,
                 self.simulation.run_in_m,
                 self.signal.band_min_hz,
                 self.limits.max_time_steps,
-                self.limits.max_fft_length
+                self.limits.max_fft_length,
+                self.limits.max_memory_gb
             ),
-            limit_key: "max_memory_gb".into(),
-            limit: self.limits.max_memory_gb,
             cause,
         })
     }

@@ -132,21 +132,16 @@ pub enum ScenarioError {
     /// A buffer within the limits cannot be allocated on this machine now (a probe
     /// allocation of its size failed; [`Scenario::check_run_size`]).
     #[error(
-        "cannot allocate {bytes:.3e} bytes for {what} from {from}: {cause} (within \
-         limits.{limit_key} = {limit}; lower the keys, or the [limits] section to this \
-         machine's memory)"
+        "cannot allocate {bytes:.3e} bytes for {what} from {from}: {cause} (lower the keys, or \
+         the [limits] section to this machine's memory)"
     )]
     OutOfMemory {
         /// What would be allocated (e.g. "the time histories of two models").
         what: String,
         /// Its size in bytes.
         bytes: f64,
-        /// The keys and values that set it.
+        /// The keys and values that set it, and the limits it is within.
         from: String,
-        /// The `[limits]` key bounding it.
-        limit_key: String,
-        /// The value of that limit.
-        limit: f64,
         /// The allocator's message.
         cause: String,
     },

@@ -28,6 +28,23 @@ pub fn default_scenario() -> Scenario {
     s
 }
 
+/// The default scenario with its worn-flat map replaced by one fresh flat of `length_m`
+/// (centred 1 m along the wheel's circumference) and a run of `revolutions` after a 0.1 m
+/// run-in: the impact of a flat whose edges are kinks.
+pub fn fresh_flat_scenario(length_m: f64, revolutions: f64) -> Scenario {
+    let mut s = Scenario::default();
+    s.wheel_surface.measured_map.clear();
+    s.wheel_surface.flats = vec![railimpact::scenario::FlatConfig {
+        shape: railimpact::scenario::FlatShape::Fresh,
+        length_m,
+        depth_m: 0.0,
+        centre_arc_m: 1.0,
+    }];
+    s.simulation.revolutions = revolutions;
+    s.simulation.run_in_m = 0.1;
+    s
+}
+
 /// Write `dir/name`: `[modes] cache_dir` = [`modes_dir`], then the TOML `extra` (which must
 /// not hold a `[modes]` section).
 pub fn scenario_file(dir: &Path, name: &str, extra: &str) -> PathBuf {
