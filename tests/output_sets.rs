@@ -41,17 +41,11 @@ const RUN_FILES: [&str; 24] = [
 
 /// A short Hertz run (0.1 revolution) with the modal cache in the test scratch directory.
 fn scenario_file(dir: &Path) -> PathBuf {
-    let path = dir.join("short.toml");
-    let cache = common::modes_dir();
-    std::fs::write(
-        &path,
-        format!(
-            "[simulation]\nrevolutions = 0.1\nrun_in_m = 0.05\n[signal]\nband_min_hz = 500.0\n\
-             [modes]\ncache_dir = \"{cache}\"\n"
-        ),
+    common::scenario_file(
+        dir,
+        "short.toml",
+        "[simulation]\nrevolutions = 0.1\nrun_in_m = 0.05\n[signal]\nband_min_hz = 500.0\n",
     )
-    .unwrap();
-    path
 }
 
 fn run_command(scenario: &Path, out: &Path) -> Command {

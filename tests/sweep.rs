@@ -87,16 +87,7 @@ fn summary_number(summary: &str, model: &str, key: &str) -> f64 {
 /// baseline (sweep.csv holds the flat run's figures only; the baseline would double the time
 /// loops of every case).
 fn base(dir: &Path) -> PathBuf {
-    let path = dir.join("base.toml");
-    std::fs::write(
-        &path,
-        format!(
-            "[modes]\ncache_dir = \"{}\"\n[noise]\nbaseline = false\n",
-            common::modes_dir()
-        ),
-    )
-    .unwrap();
-    path
+    common::scenario_file(dir, "base.toml", "[noise]\nbaseline = false\n")
 }
 
 /// Every result of `railimpact sweep` equals that of `railimpact run` on the same scenario,

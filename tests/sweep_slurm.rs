@@ -49,12 +49,7 @@ fn slurm_array_and_merge_equal_the_in_process_sweep() {
     let sbatch = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/slurm/sweep.sbatch");
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path();
-    let cache = common::modes_dir();
-    std::fs::write(
-        dir.join("base.toml"),
-        format!("[modes]\ncache_dir = \"{cache}\"\n"),
-    )
-    .unwrap();
+    common::scenario_file(dir, "base.toml", "");
     // 6 Hertz cases over 4 shards: two shards hold two cases, two hold one.
     std::fs::write(
         dir.join("study.toml"),
