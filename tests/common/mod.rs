@@ -8,6 +8,9 @@ use railimpact::Scenario;
 use railimpact::app::run_cmd::{ContactChoice, RunCommand};
 use std::path::{Path, PathBuf};
 
+/// The `railimpact` binary built with the tests.
+pub const BIN: &str = env!("CARGO_BIN_EXE_railimpact");
+
 /// The modal cache directory shared by the test binaries (one basis computation per track).
 pub fn modes_dir() -> String {
     env!("CARGO_TARGET_TMPDIR").to_string() + "/modes"
@@ -22,6 +25,23 @@ pub fn modal_cache() -> ModalCache {
 pub fn default_scenario() -> Scenario {
     let mut s = Scenario::default();
     s.modes.cache_dir = modes_dir();
+    s
+}
+
+/// The default scenario with its worn-flat map replaced by one fresh flat of `length_m`
+/// (centred 1 m along the wheel's circumference) and a run of `revolutions` after a 0.1 m
+/// run-in: the impact of a flat whose edges are kinks.
+pub fn fresh_flat_scenario(length_m: f64, revolutions: f64) -> Scenario {
+    let mut s = Scenario::default();
+    s.wheel_surface.measured_map.clear();
+    s.wheel_surface.flats = vec![railimpact::scenario::FlatConfig {
+        shape: railimpact::scenario::FlatShape::Fresh,
+        length_m,
+        depth_m: 0.0,
+        centre_arc_m: 1.0,
+    }];
+    s.simulation.revolutions = revolutions;
+    s.simulation.run_in_m = 0.1;
     s
 }
 
