@@ -382,5 +382,39 @@ fn passby_rows(results: &Results) -> Vec<ModelRow> {
             ),
         ]);
     }
+    // The flexible wheel: the wheel alone and wheel + track (the sound power rows above are
+    // per wheel and per rail; the pass-by counts the far side as noise.far_side says).
+    let (mw, mt, bt) = (
+        p.model_wheel_levels(),
+        p.model_total_levels(),
+        p.baseline_total_levels(),
+    );
+    if !mt.is_empty() {
+        let far = results.scenario.noise.far_side.name();
+        rows.extend([
+            row(
+                "pass-by L_AFmax, wheel (dB re 20 uPa)".into(),
+                &|i| mw.get(i).map(|l| l.lafmax_db),
+                false,
+            ),
+            row(
+                format!("pass-by L_AFmax, wheel + track, far side {far} (dB re 20 uPa)"),
+                &|i| mt.get(i).map(|l| l.lafmax_db),
+                false,
+            ),
+            row(
+                "pass-by SEL, wheel + track (dB re (20 uPa)^2 s)".into(),
+                &|i| mt.get(i).map(|l| l.sel_db),
+                false,
+            ),
+        ]);
+        if !bt.is_empty() {
+            rows.push(row(
+                "flat: delta L_AFmax, wheel + track (dB)".into(),
+                &|i| Some(mt.get(i)?.lafmax_db - bt.get(i)?.lafmax_db),
+                true,
+            ));
+        }
+    }
     rows
 }

@@ -41,6 +41,7 @@ use crate::interaction::wheel_modes::{Member, WheelModes};
 use crate::signal::ThirdOctaveBand;
 use crate::signal::analysis::MIN_BINS_PER_BAND;
 use crate::signal::bands::bands_between;
+use crate::signal::weighting::a_weighting_db;
 use crate::wheel::radiation::RadiationCacheStatus;
 use crate::wheel::radiation::WheelRadiation;
 use crate::wheel::{ModeFamily, WheelModalBasis};
@@ -92,6 +93,13 @@ pub struct WheelPower {
     /// The part of the total from cross terms between different modes of one order, W (may
     /// be negative): the error of leaving them out.
     pub cross_mode_power_w: Vec<f64>,
+    /// The wheel's emission in time, one value per sample of the window, W: the A-weighted
+    /// power its modes would radiate with their instantaneous velocities,
+    /// sum_j 10^{A(f_j)/10} 2 W_jj(f_j) sum_members (p_j(t) - mean)^2 (f_j the natural
+    /// frequency, W_jj the mode's power per unit velocity amplitude, p_j its fixed-frame
+    /// coordinates; cross terms left out). Its shape is the wheel's emission envelope in the
+    /// pass-by (docs/passby.md): the lightly damped modes ring on between impacts.
+    pub emission_a_weighted_w: Vec<f64>,
 }
 
 impl WheelPower {
@@ -258,6 +266,26 @@ pub fn wheel_band_power(
         }
     }
 
+    // The emission in time: each mode's A-weighted power at its natural frequency with its
+    // instantaneous squared velocity (mean removed, as for the spectra).
+    let fs = &radiation.frequencies_hz;
+    let mut emission = vec![0.0; n];
+    for (j, pair) in fixed.iter().enumerate() {
+        let f_j = bm[j].frequency_hz;
+        let w_j: f64 = interpolation(fs, f_j)
+            .iter()
+            .map(|&(f, t)| t * radiation.mode_power_w(j, f))
+            .sum::<f64>()
+            * 2.0
+            * 10f64.powf(a_weighting_db(f_j) / 10.0);
+        for x in pair.iter().flatten() {
+            let mean = x.iter().sum::<f64>() / n as f64;
+            for (e, v) in emission.iter_mut().zip(x) {
+                *e += w_j * (v - mean).powi(2);
+            }
+        }
+    }
+
     // FFTs (mean removed, zero-padded to m).
     let mut planner = RealFftPlanner::<f64>::new();
     let fft = planner.plan_fft_forward(m);
@@ -277,7 +305,6 @@ pub fn wheel_band_power(
         }
     }
 
-    let fs = &radiation.frequencies_hz;
     let scale = 2.0 / (n as f64 * m as f64);
     let mut axial = vec![0.0; bands.len()];
     let mut radial = vec![0.0; bands.len()];
@@ -342,5 +369,6 @@ pub fn wheel_band_power(
         axial_power_w: axial,
         radial_power_w: radial,
         cross_mode_power_w: cross,
+        emission_a_weighted_w: emission,
     })
 }

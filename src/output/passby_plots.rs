@@ -2,10 +2,13 @@
 //!
 //! - `passby.csv`: one row per reception time, `time_s` (0 when the wheel is at the
 //!   microphone's foot), `wheel_position_m` (V t, relative to the microphone's foot), then
-//!   per model `<model>_lpaf_db` and, with the baseline, `baseline_<model>_lpaf_db`: L_pAF(t)
-//!   in dB re 20 uPa (A-weighted, time weighting F);
-//! - `passby.png/.svg`: those levels against time over the event, models solid, baselines
-//!   dashed, each L_AFmax marked by a point and given in the legend.
+//!   per model `<model>_lpaf_db` (the track: rails and half sleepers), with the flexible
+//!   wheel `<model>_wheel_lpaf_db` and `<model>_total_lpaf_db` (wheel + track), and, with the
+//!   baseline, the same with `baseline_` in front: L_pAF(t) in dB re 20 uPa (A-weighted,
+//!   time weighting F);
+//! - `passby.png/.svg`: what the microphone hears (the total with the flexible wheel, else
+//!   the track) against time over the event, models solid, baselines dashed, each L_AFmax
+//!   marked by a point and given in the legend.
 
 use super::plot::{Axis, LineChart, Mark, Series};
 use super::tables::{passby_columns, passby_csv};
@@ -61,7 +64,14 @@ fn event_span_s(t: &[f64], cols: &[(String, &PassByLevels)]) -> (f64, f64) {
 /// baselines); levels below the plot's floor are left out (the curve is broken there), not
 /// drawn on the axis.
 pub fn passby_chart(names: &[&str], r: &PassByResults, case: &str) -> Result<LineChart> {
-    let cols = passby_columns(names, r)?;
+    // The total where there is one, else the track; not the wheel alone.
+    let with_wheel = !r.total.is_empty();
+    let cols: Vec<(String, &PassByLevels)> = passby_columns(names, r)?
+        .into_iter()
+        .filter(|(n, _)| {
+            !n.ends_with("_wheel_lpaf_db") && (n.ends_with("_total_lpaf_db") == with_wheel)
+        })
+        .collect();
     let top = cols
         .iter()
         .map(|(_, l)| l.lafmax_db)
@@ -106,7 +116,8 @@ pub fn passby_chart(names: &[&str], r: &PassByResults, case: &str) -> Result<Lin
             .collect();
         let model = name
             .trim_start_matches("baseline_")
-            .trim_end_matches("_lpaf_db");
+            .trim_end_matches("_lpaf_db")
+            .trim_end_matches("_total");
         let label = format!(
             "{}, {}: L_AFmax {:.1} dB",
             match model {
@@ -114,7 +125,12 @@ pub fn passby_chart(names: &[&str], r: &PassByResults, case: &str) -> Result<Lin
                 "nonhertz" => "non-Hertz",
                 other => other,
             },
-            if baseline { "baseline" } else { "flat" },
+            match (baseline, with_wheel) {
+                (true, false) => "baseline",
+                (false, false) => "flat",
+                (true, true) => "baseline, wheel + track",
+                (false, true) => "flat, wheel + track",
+            },
             l.lafmax_db
         );
         let mark = if baseline { Mark::Dashed } else { Mark::Line };

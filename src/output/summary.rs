@@ -113,7 +113,9 @@ struct NoiseSummary {
 }
 
 /// `models.<model>.noise.passby` in summary.json: levels at the microphone, dB re 20 uPa
-/// (A-weighted); the baseline's and the increases are null without a baseline.
+/// (A-weighted); the baseline's and the increases are null without a baseline. The keys
+/// without a source prefix are the track's (rails and half sleepers); `wheel_*` and `total_*`
+/// (wheel + track) are present with the flexible wheel only.
 #[derive(Debug, Serialize)]
 struct PassBySummary {
     /// Maximum of L_pAF(t), dB re 20 uPa.
@@ -128,8 +130,85 @@ struct PassBySummary {
     delta_lafmax_db: Option<f64>,
     /// SEL - baseline SEL, dB.
     delta_sel_db: Option<f64>,
+    /// The wheel's figures (near and far wheel), as the track's.
+    #[serde(flatten)]
+    wheel: Option<SourceFigures<WheelKeys>>,
+    /// Wheel + track, as the track's.
+    #[serde(flatten)]
+    total: Option<SourceFigures<TotalKeys>>,
     /// How the pass-by was computed.
     settings: PassBySettings,
+}
+
+/// The prefix of one source's keys in [`PassBySummary`].
+trait SourcePrefix {
+    /// `wheel` or `total`.
+    const NAME: &'static str;
+}
+
+/// `wheel_*` keys.
+#[derive(Debug)]
+struct WheelKeys;
+impl SourcePrefix for WheelKeys {
+    const NAME: &'static str = "wheel";
+}
+
+/// `total_*` keys.
+#[derive(Debug)]
+struct TotalKeys;
+impl SourcePrefix for TotalKeys {
+    const NAME: &'static str = "total";
+}
+
+/// One source's pass-by figures, serialised as `<source>_lafmax_db`, `<source>_sel_db`,
+/// `<source>_laeq_db`, `baseline_<source>_lafmax_db`, `baseline_<source>_sel_db`,
+/// `delta_<source>_lafmax_db`, `delta_<source>_sel_db` (dB; null without a baseline).
+#[derive(Debug)]
+struct SourceFigures<P> {
+    lafmax_db: f64,
+    sel_db: f64,
+    laeq_db: f64,
+    baseline: Option<(f64, f64)>,
+    prefix: std::marker::PhantomData<P>,
+}
+
+impl<P> SourceFigures<P> {
+    /// The figures of case `i` of `model` (and `baseline`), if there is one.
+    fn of(
+        model: &[PassByLevels],
+        baseline: &[PassByLevels],
+        i: usize,
+        pass_time_s: f64,
+    ) -> Option<Self> {
+        let m = model.get(i)?;
+        Some(Self {
+            lafmax_db: m.lafmax_db,
+            sel_db: m.sel_db,
+            laeq_db: m.laeq_db(pass_time_s),
+            baseline: baseline.get(i).map(|b| (b.lafmax_db, b.sel_db)),
+            prefix: std::marker::PhantomData,
+        })
+    }
+}
+
+impl<P: SourcePrefix> Serialize for SourceFigures<P> {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let n = P::NAME;
+        let b = self.baseline;
+        let mut map = serializer.serialize_map(Some(7))?;
+        map.serialize_entry(&format!("{n}_lafmax_db"), &self.lafmax_db)?;
+        map.serialize_entry(&format!("{n}_sel_db"), &self.sel_db)?;
+        map.serialize_entry(&format!("{n}_laeq_db"), &self.laeq_db)?;
+        map.serialize_entry(&format!("baseline_{n}_lafmax_db"), &b.map(|b| b.0))?;
+        map.serialize_entry(&format!("baseline_{n}_sel_db"), &b.map(|b| b.1))?;
+        map.serialize_entry(
+            &format!("delta_{n}_lafmax_db"),
+            &b.map(|b| self.lafmax_db - b.0),
+        )?;
+        map.serialize_entry(&format!("delta_{n}_sel_db"), &b.map(|b| self.sel_db - b.1))?;
+        map.end()
+    }
 }
 
 /// The settings behind `models.<model>.noise.passby`.
@@ -148,20 +227,23 @@ struct PassBySettings {
     sources: usize,
     sources_used: usize,
     time_weighting: &'static str,
+    /// `noise.far_side`: "none", "baseline" or "same".
+    far_side: &'static str,
+    /// Horizontal distance from the far rail and wheel to the microphone, m.
+    far_rail_distance_m: f64,
     emission: &'static str,
+    wheel_emission: &'static str,
 }
 
 impl PassBySummary {
-    fn new(
-        r: &PassByResults,
-        model: &PassByLevels,
-        baseline: Option<&PassByLevels>,
-        s: &Scenario,
-    ) -> Self {
+    fn new(r: &PassByResults, i: usize, s: &Scenario) -> Option<Self> {
+        let model = r.model_levels().get(i)?;
+        let baseline = r.baseline_levels().get(i);
         let rec = &s.noise.receiver;
         let g = &r.passby.grid;
         let tp = r.params.pass_time_s();
-        Self {
+        let wheel = SourceFigures::of(r.model_wheel_levels(), r.baseline_wheel_levels(), i, tp);
+        Some(Self {
             lafmax_db: model.lafmax_db,
             sel_db: model.sel_db,
             laeq_db: model.laeq_db(tp),
@@ -169,6 +251,7 @@ impl PassBySummary {
             baseline_sel_db: baseline.map(|b| b.sel_db),
             delta_lafmax_db: baseline.map(|b| model.lafmax_db - b.lafmax_db),
             delta_sel_db: baseline.map(|b| model.sel_db - b.sel_db),
+            total: SourceFigures::of(r.model_total_levels(), r.baseline_total_levels(), i, tp),
             settings: PassBySettings {
                 receiver_distance_m: rec.distance_m,
                 rail_offset_m: rec.rail_offset_m,
@@ -183,13 +266,27 @@ impl PassBySummary {
                 sources: r.sources,
                 sources_used: r.passby.sources_used,
                 time_weighting: "F (0.125 s), IEC 61672-1",
+                far_side: s.noise.far_side.name(),
+                far_rail_distance_m: r.params.far_distance_m,
                 emission: "rail samples and half sleepers moving with the wheel at rail-head \
                            height, omnidirectional, incoherent; emission envelope (F - mean F)^2 \
                            of the contact force, periodic over the analysis window",
+                wheel_emission: if wheel.is_some() {
+                    WHEEL_PASSBY_NOTE
+                } else {
+                    "not included (rigid wheel)"
+                },
             },
-        }
+            wheel,
+        })
     }
 }
+
+/// `settings.wheel_emission` of the pass-by with the flexible wheel.
+const WHEEL_PASSBY_NOTE: &str = "the wheel at its centre (its radius above the rail head), \
+    moving with it: radial power omnidirectional, axial power a dipole 3 cos^2(theta) along the \
+    axle, incoherent, image of the ground as the rail's; emission envelope the A-weighted \
+    instantaneous power of its modes, periodic over the analysis window";
 
 /// The settings behind `models.<model>.noise` (the `[noise]` section and the field track).
 #[derive(Debug, Serialize)]
@@ -495,15 +592,10 @@ impl Summary {
                 .iter()
                 .enumerate()
                 .map(|(i, m)| {
-                    let passby = results.passby.as_ref().and_then(|p| {
-                        let model = p.model_levels().get(i)?;
-                        Some(PassBySummary::new(
-                            p,
-                            model,
-                            p.baseline_levels().get(i),
-                            &results.scenario,
-                        ))
-                    });
+                    let passby = results
+                        .passby
+                        .as_ref()
+                        .and_then(|p| PassBySummary::new(p, i, &results.scenario));
                     (
                         m.model.name().to_string(),
                         ModelSummary::new(

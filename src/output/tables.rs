@@ -157,7 +157,9 @@ pub fn sound_power_csv(models: &[(&str, &NoiseResults)]) -> Result<String> {
     Ok(out)
 }
 
-/// (column name, levels) in the order of `passby.csv`: per model, the model then its baseline.
+/// (column name, levels) in the order of `passby.csv`: per model, the model's track
+/// (`<model>_lpaf_db`), with the flexible wheel its wheel and total (`<model>_wheel_lpaf_db`,
+/// `<model>_total_lpaf_db`), then its baseline's likewise (`baseline_<model>_...`).
 pub(crate) fn passby_columns<'a>(
     names: &[&str],
     r: &'a PassByResults,
@@ -171,11 +173,21 @@ pub(crate) fn passby_columns<'a>(
             b.len()
         );
     }
+    let (mw, bw) = (r.model_wheel_levels(), r.baseline_wheel_levels());
+    let (mt, bt) = (r.model_total_levels(), r.baseline_total_levels());
     let mut out = Vec::new();
     for (i, name) in names.iter().enumerate() {
         out.push((format!("{name}_lpaf_db"), &m[i]));
+        if let (Some(w), Some(t)) = (mw.get(i), mt.get(i)) {
+            out.push((format!("{name}_wheel_lpaf_db"), w));
+            out.push((format!("{name}_total_lpaf_db"), t));
+        }
         if let Some(l) = b.get(i) {
             out.push((format!("baseline_{name}_lpaf_db"), l));
+            if let (Some(w), Some(t)) = (bw.get(i), bt.get(i)) {
+                out.push((format!("baseline_{name}_wheel_lpaf_db"), w));
+                out.push((format!("baseline_{name}_total_lpaf_db"), t));
+            }
         }
     }
     Ok(out)

@@ -4,8 +4,10 @@
 //!   spreading, in free field or over a reflecting ground (incoherent image);
 //! - [`time_weighting`]: the exponential time weighting F (and S) of IEC 61672-1 on a
 //!   pressure-squared history;
-//! - [`track`]: a run's vibration field as moving rail and sleeper sources, the force
-//!   envelope of the impacts, and the pass-by of every model and baseline;
+//! - [`track`]: a run's vibration field as moving rail and sleeper sources, the flexible
+//!   wheel as a moving source at its centre (radial power omnidirectional, axial power a
+//!   dipole along the axle), the far rail and wheel, the emission envelopes, and the pass-by
+//!   of every model and baseline;
 //! - [`synthesis`]: sources moving with the wheel, the propagation delay and the Doppler
 //!   compression of the received energy, band pressure-squared in time at the receiver, its
 //!   A-weighted sum, L_pAF(t), L_AFmax, SEL and L_Aeq.
@@ -20,10 +22,11 @@ pub mod track;
 
 pub use propagation::{AcousticMedium, Ground, REFERENCE_POWER_W, REFERENCE_PRESSURE_PA};
 pub use synthesis::{
-    Emission, EmissionEnvelope, PassBy, PassByGeometry, PassByLevels, TimeGrid, pass_by,
+    Directivity, Emission, EmissionEnvelope, PassBy, PassByGeometry, PassByLevels, TimeGrid,
+    pass_by,
 };
 pub use time_weighting::{TIME_CONSTANT_F_S, TIME_CONSTANT_S_S, exponential_time_weighting};
-pub use track::{PassByCase, PassByParams, PassByResults, track_pass_by};
+pub use track::{FarSide, PassByCase, PassByParams, PassByResults, track_pass_by};
 
 use crate::error::InvalidValue;
 

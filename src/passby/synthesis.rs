@@ -44,6 +44,30 @@ pub struct PassByGeometry {
     pub medium: AcousticMedium,
 }
 
+/// How a source's intensity depends on the direction of radiation, normalised so that it
+/// integrates to the source's power W over the sphere (its mean over directions is 1).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Directivity {
+    /// Omnidirectional: I = W / (4 pi r^2).
+    Omni,
+    /// A dipole along the horizontal axis across the track (the axle):
+    /// I = 3 cos^2(theta) W / (4 pi r^2), theta from the axis, cos theta = d / r with d the
+    /// horizontal distance across the track and r the distance, both at emission
+    /// (integral of 3 cos^2 theta over the sphere = 4 pi).
+    LateralDipole,
+}
+
+impl Directivity {
+    /// The factor on the omnidirectional intensity at horizontal distance `lateral_m` across
+    /// the track and distance `distance_m`: 1, or 3 (d / r)^2.
+    pub fn factor(self, lateral_m: f64, distance_m: f64) -> f64 {
+        match self {
+            Self::Omni => 1.0,
+            Self::LateralDipole => 3.0 * (lateral_m / distance_m).powi(2),
+        }
+    }
+}
+
 /// A periodic emission envelope e(t) of mean 1, sampled uniformly over one period from t = 0.
 #[derive(Debug, Clone, PartialEq)]
 pub struct EmissionEnvelope {
@@ -300,6 +324,41 @@ pub struct PassByLevels {
 }
 
 impl PassByLevels {
+    /// The levels of the A-weighted mean square `p2` sampled every `step_s`: L_pAF(t) (time
+    /// weighting F from silence before the first sample), its maximum and the exposure
+    /// SEL = 10 lg(sum p2 step / (p0^2 1 s)).
+    pub fn from_a_weighted_p2(p2: Vec<f64>, step_s: f64) -> Self {
+        let p0 = REFERENCE_PRESSURE_PA * REFERENCE_PRESSURE_PA;
+        let lpaf_db: Vec<f64> = exponential_time_weighting(&p2, step_s, TIME_CONSTANT_F_S)
+            .iter()
+            .map(|y| 10.0 * (y / p0).log10())
+            .collect();
+        let (lafmax_index, lafmax_db) = lpaf_db
+            .iter()
+            .copied()
+            .enumerate()
+            .fold((0, f64::NEG_INFINITY), |best, (i, l)| {
+                if l > best.1 { (i, l) } else { best }
+            });
+        let exposure: f64 = p2.iter().sum::<f64>() * step_s;
+        Self {
+            a_weighted_p2_pa2: p2,
+            lpaf_db,
+            lafmax_db,
+            lafmax_index,
+            sel_db: 10.0 * (exposure / p0).log10(),
+        }
+    }
+
+    /// The levels of the energetic sum of `parts` (same grid), sample by sample.
+    pub fn energetic_sum(parts: &[&PassByLevels], step_s: f64) -> Self {
+        let n = parts.first().map_or(0, |p| p.a_weighted_p2_pa2.len());
+        let p2 = (0..n)
+            .map(|i| parts.iter().map(|p| p.a_weighted_p2_pa2[i]).sum())
+            .collect();
+        Self::from_a_weighted_p2(p2, step_s)
+    }
+
     /// L_Aeq over a pass-by time `duration_s`: SEL - 10 lg(T_p / 1 s), dB re 20 uPa.
     pub fn laeq_db(&self, duration_s: f64) -> f64 {
         self.sel_db - 10.0 * duration_s.log10()
@@ -347,6 +406,41 @@ pub fn pass_by(
     geometry: &PassByGeometry,
     grid: TimeGrid,
 ) -> Result<PassBy, PassByError> {
+    let (p2, sources_used) = a_weighted_p2(
+        offsets_m,
+        emissions,
+        band_centres_hz,
+        speed_m_s,
+        geometry,
+        Directivity::Omni,
+        grid,
+    )?;
+    let time_s = grid.times_s();
+    Ok(PassBy {
+        grid,
+        wheel_position_m: time_s.iter().map(|t| speed_m_s * t).collect(),
+        time_s,
+        sources_used,
+        levels: p2
+            .into_iter()
+            .map(|p| PassByLevels::from_a_weighted_p2(p, grid.step_s))
+            .collect(),
+    })
+}
+
+/// The A-weighted mean-square pressure p_A^2(t) in Pa^2 of each emission at the times of
+/// `grid` ([`pass_by`], which this computes, with every source of the given `directivity`
+/// evaluated at the emission geometry: d = `geometry.distance_m` across the track, r = c0 u),
+/// and the number of sources kept.
+pub fn a_weighted_p2(
+    offsets_m: &[f64],
+    emissions: &[Emission],
+    band_centres_hz: &[f64],
+    speed_m_s: f64,
+    geometry: &PassByGeometry,
+    directivity: Directivity,
+    grid: TimeGrid,
+) -> Result<(Vec<Vec<f64>>, usize), PassByError> {
     use rayon::prelude::*;
     positive("speed (m/s)", speed_m_s)?;
     positive("receiver distance (m)", geometry.distance_m)?;
@@ -413,6 +507,7 @@ pub fn pass_by(
         .map(|p| kept.iter().map(|&i| p[i]).collect())
         .collect();
     let d2 = geometry.distance_m.powi(2) + geometry.height_m.powi(2);
+    let lateral = geometry.distance_m;
     let (v, c2) = (speed_m_s, c0 * c0);
     let time_s = grid.times_s();
     let ne = emissions.len();
@@ -447,8 +542,11 @@ pub fn pass_by(
                         / ((c2 * big_x * big_x + (c2 - v * v) * d2).sqrt() + v * big_x);
                     let x = big_x - v * u;
                     let r = c0 * u;
-                    // g rho0 c0 / (4 pi r^2) / (1 + V x / (r c0)).
-                    let g = k_g / (r * r + v * x * r / c0);
+                    // g rho0 c0 / (4 pi r^2) / (1 + V x / (r c0)), times the directivity.
+                    let g = match directivity {
+                        Directivity::Omni => k_g / (r * r + v * x * r / c0),
+                        _ => k_g / (r * r + v * x * r / c0) * directivity.factor(lateral, r),
+                    };
                     let te = t - u;
                     for ((acc, env), p) in out[j * ne..(j + 1) * ne]
                         .iter_mut()
@@ -461,39 +559,10 @@ pub fn pass_by(
                 }
             }
         });
-    let p0 = REFERENCE_PRESSURE_PA * REFERENCE_PRESSURE_PA;
-    let levels = (0..ne)
-        .map(|e| {
-            let p2: Vec<f64> = (0..grid.samples).map(|i| a_p2[i * ne + e]).collect();
-            let lpaf_db: Vec<f64> = exponential_time_weighting(&p2, grid.step_s, TIME_CONSTANT_F_S)
-                .iter()
-                .map(|y| 10.0 * (y / p0).log10())
-                .collect();
-            let (lafmax_index, lafmax_db) =
-                lpaf_db
-                    .iter()
-                    .copied()
-                    .enumerate()
-                    .fold((0, f64::NEG_INFINITY), |best, (i, l)| {
-                        if l > best.1 { (i, l) } else { best }
-                    });
-            let exposure: f64 = p2.iter().sum::<f64>() * grid.step_s;
-            PassByLevels {
-                a_weighted_p2_pa2: p2,
-                lpaf_db,
-                lafmax_db,
-                lafmax_index,
-                sel_db: 10.0 * (exposure / p0).log10(),
-            }
-        })
+    let p2 = (0..ne)
+        .map(|e| (0..grid.samples).map(|i| a_p2[i * ne + e]).collect())
         .collect();
-    Ok(PassBy {
-        grid,
-        wheel_position_m: time_s.iter().map(|t| speed_m_s * t).collect(),
-        time_s,
-        sources_used: kept.len(),
-        levels,
-    })
+    Ok((p2, kept.len()))
 }
 
 #[cfg(test)]

@@ -32,8 +32,8 @@
 //! baselines), a multiply-add per emission; the weakest sources (1e-4 of the power) are
 //! dropped first ([`super::synthesis::DROPPED_POWER_FRACTION`]).
 
-use super::synthesis::{Emission, EmissionEnvelope, PassBy, PassByGeometry, PassByLevels};
-use super::synthesis::{TimeGrid, pass_by};
+use super::synthesis::{Directivity, Emission, EmissionEnvelope, PassBy, PassByGeometry};
+use super::synthesis::{PassByLevels, TimeGrid, a_weighted_p2};
 use super::{PassByError, positive};
 use crate::noise::NoiseResults;
 
@@ -59,6 +59,25 @@ pub struct PassByParams {
     /// The automatic time range ([`TimeGrid::automatic`]) times this factor (1; 2 doubles
     /// the distance range, for convergence checks).
     pub range_factor: f64,
+    /// The sources on the far side of the track: the other rail and the other wheel of the
+    /// wheelset.
+    pub far_side: FarSide,
+    /// Horizontal distance from the far rail (and the far wheel) to the microphone, m.
+    pub far_distance_m: f64,
+    /// Height of the wheel's centre above the rail head (the wheel's radius R), m.
+    pub wheel_centre_height_m: f64,
+}
+
+/// What the far rail and the far wheel of the wheelset radiate in the pass-by.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FarSide {
+    /// Nothing: the near rail (and wheel) alone.
+    None,
+    /// The far wheel rolls without a flat: the far rail and wheel radiate each model's
+    /// rolling-noise baseline (which must have been computed).
+    Baseline,
+    /// The far wheel carries the same flat: the near side's sources, at the far distance.
+    Same,
 }
 
 impl PassByParams {
@@ -94,8 +113,15 @@ pub struct EmissionWindow {
 pub struct PassByResults {
     /// The settings.
     pub params: PassByParams,
-    /// Reception times, wheel positions, and the levels of the models then the baselines.
+    /// Reception times, wheel positions, and the levels of the track (rails and half
+    /// sleepers, near and, per [`PassByParams::far_side`], far) of the models then the
+    /// baselines.
     pub passby: PassBy,
+    /// The wheel's levels (near and far wheel), in the order of `passby.levels`; empty for
+    /// the rigid wheel (no wheel source).
+    pub wheel: Vec<PassByLevels>,
+    /// Track plus wheel, sample by sample, in the same order; empty for the rigid wheel.
+    pub total: Vec<PassByLevels>,
     /// Number of models (the first entries of `passby.levels`).
     pub models: usize,
     /// Sources of each emission before the weakest were dropped (rail samples + sleepers).
@@ -103,14 +129,34 @@ pub struct PassByResults {
 }
 
 impl PassByResults {
-    /// The levels of the models, in the run's order.
+    /// The track's levels of the models, in the run's order.
     pub fn model_levels(&self) -> &[PassByLevels] {
         &self.passby.levels[..self.models]
     }
 
-    /// The levels of the baselines (empty without a baseline), in the same order.
+    /// The track's levels of the baselines (empty without a baseline), in the same order.
     pub fn baseline_levels(&self) -> &[PassByLevels] {
         &self.passby.levels[self.models..]
+    }
+
+    /// The wheel's levels of the models (empty for the rigid wheel).
+    pub fn model_wheel_levels(&self) -> &[PassByLevels] {
+        &self.wheel[..self.models.min(self.wheel.len())]
+    }
+
+    /// The wheel's levels of the baselines (empty for the rigid wheel or without a baseline).
+    pub fn baseline_wheel_levels(&self) -> &[PassByLevels] {
+        &self.wheel[self.models.min(self.wheel.len())..]
+    }
+
+    /// Track plus wheel of the models (empty for the rigid wheel).
+    pub fn model_total_levels(&self) -> &[PassByLevels] {
+        &self.total[..self.models.min(self.total.len())]
+    }
+
+    /// Track plus wheel of the baselines (empty for the rigid wheel or without a baseline).
+    pub fn baseline_total_levels(&self) -> &[PassByLevels] {
+        &self.total[self.models.min(self.total.len())..]
     }
 }
 
@@ -185,29 +231,50 @@ pub fn force_envelope(
     window: EmissionWindow,
     bins: usize,
 ) -> Result<Option<EmissionEnvelope>, PassByError> {
-    positive("force sample rate (Hz)", sample_rate_hz)?;
-    positive("window period (s)", window.period_s)?;
-    let n = force_n.len();
-    if n < bins || bins == 0 || force_n.iter().any(|f| !f.is_finite()) {
+    if force_n.iter().any(|f| !f.is_finite()) {
         return Err(PassByError::invalid(
             "contact force over the window",
-            format!("{n} samples"),
-            format!("finite values, at least one per envelope bin ({bins})"),
+            format!("{} samples", force_n.len()),
+            "finite values",
         ));
     }
-    let mean = force_n.iter().sum::<f64>() / n as f64;
+    let mean = force_n.iter().sum::<f64>() / force_n.len().max(1) as f64;
+    let power: Vec<f64> = force_n.iter().map(|f| (f - mean).powi(2)).collect();
+    power_envelope("contact force", &power, sample_rate_hz, window, bins)
+}
+
+/// The emission envelope of an instantaneous power (any non-negative series proportional to
+/// it, `what` naming it in errors) over the window, binned as [`force_envelope`]; `None`
+/// when it is zero throughout.
+pub fn power_envelope(
+    what: &str,
+    power: &[f64],
+    sample_rate_hz: f64,
+    window: EmissionWindow,
+    bins: usize,
+) -> Result<Option<EmissionEnvelope>, PassByError> {
+    positive(&format!("{what} sample rate (Hz)"), sample_rate_hz)?;
+    positive("window period (s)", window.period_s)?;
+    let n = power.len();
+    if n < bins || bins == 0 || power.iter().any(|p| !(p.is_finite() && *p >= 0.0)) {
+        return Err(PassByError::invalid(
+            format!("{what} over the window"),
+            format!("{n} samples"),
+            format!("finite values >= 0, at least one per envelope bin ({bins})"),
+        ));
+    }
     let h = window.period_s / bins as f64;
     let mut sum = vec![0.0; bins];
     let mut count = vec![0usize; bins];
-    for (i, f) in force_n.iter().enumerate() {
+    for (i, p) in power.iter().enumerate() {
         let t = i as f64 / sample_rate_hz - window.impact_time_s;
         let k = ((t / h).round() as i64).rem_euclid(bins as i64) as usize;
-        sum[k] += (f - mean).powi(2);
+        sum[k] += p;
         count[k] += 1;
     }
     if count.contains(&0) {
         return Err(PassByError::invalid(
-            "contact force sample rate (Hz)",
+            format!("{what} sample rate (Hz)"),
             sample_rate_hz,
             format!("at least one sample per envelope bin of {h} s"),
         ));
@@ -221,8 +288,19 @@ pub fn force_envelope(
 
 /// The pass-by of a run's `models` and their `baseline` (empty or one per model): the
 /// sources of each field, the force envelopes, one automatic time grid for all
-/// ([`TimeGrid::automatic`], scaled by `range_factor`) with a step of the window period over
-/// a whole number of bins of at most `max_step_s`, and the levels.
+/// ([`TimeGrid::automatic`] on the near track's sources, scaled by `range_factor`) with a step
+/// of the window period over a whole number of bins of at most `max_step_s`, and the levels.
+///
+/// Sources (docs/passby.md, "The wheel and the far side"): the near rail and half sleepers at
+/// rail-head height, `geometry.distance_m` from the microphone; with [`FarSide::Same`] or
+/// [`FarSide::Baseline`] the same sources at `far_distance_m` carrying the case's own or its
+/// baseline's powers and envelope; with the flexible wheel (every case's
+/// [`NoiseResults::wheel`]) the wheel at its centre, offset 0, `wheel_centre_height_m` above
+/// the rail head, its radial power omnidirectional and its axial power a dipole along the
+/// axle ([`Directivity::LateralDipole`]), its envelope that of its modes' A-weighted
+/// instantaneous power ([`crate::noise::wheel_power::WheelPower::emission_a_weighted_w`]);
+/// and the far wheel likewise. All incoherent, each with the image of a reflecting ground at
+/// its own distance.
 pub fn track_pass_by(
     params: &PassByParams,
     models: &[PassByCase],
@@ -233,9 +311,10 @@ pub fn track_pass_by(
     positive("pass-by range factor", params.range_factor)?;
     let bins = (window.period_s / params.max_step_s).ceil().max(1.0) as usize;
     let step_s = window.period_s / bins as f64;
+    let cases: Vec<&PassByCase> = models.iter().chain(baseline).collect();
     let mut offsets: Option<Vec<f64>> = None;
-    let mut emissions = Vec::with_capacity(models.len() + baseline.len());
-    for case in models.iter().chain(baseline) {
+    let mut emissions = Vec::with_capacity(cases.len());
+    for case in &cases {
         let (o, band_power_w) = track_sources(case.noise, params.force_position_m)?;
         match &offsets {
             None => offsets = Some(o),
@@ -262,15 +341,23 @@ pub fn track_pass_by(
         .iter()
         .map(|b| b.centre_hz())
         .collect();
-    if models
-        .iter()
-        .chain(baseline)
-        .any(|c| c.noise.bands != models[0].noise.bands)
-    {
+    if cases.iter().any(|c| c.noise.bands != models[0].noise.bands) {
         return Err(PassByError::invalid(
             "noise bands",
             format!("{} bands", centres.len()),
             "the same bands for every model and baseline",
+        ));
+    }
+    // The far side's case for each case: its own, or its model's baseline.
+    let far_case = |c: usize| match params.far_side {
+        FarSide::Baseline if c < models.len() => models.len() + c,
+        _ => c,
+    };
+    if params.far_side == FarSide::Baseline && baseline.len() != models.len() {
+        return Err(PassByError::invalid(
+            "far side",
+            "\"baseline\"",
+            "a rolling-noise baseline for every model (noise.baseline = true)",
         ));
     }
     let grid = TimeGrid::automatic(
@@ -291,20 +378,165 @@ pub fn track_pass_by(
             step_s,
         )?
     };
-    let passby = pass_by(
-        &offsets,
-        &emissions,
-        &centres,
-        params.speed_m_s,
-        &params.geometry,
+    let near = params.geometry;
+    let far = PassByGeometry {
+        distance_m: positive("far rail distance (m)", params.far_distance_m)?,
+        ..near
+    };
+    let v = params.speed_m_s;
+    let p2 = |offsets: &[f64], e: &[Emission], g: &PassByGeometry, d: Directivity| {
+        a_weighted_p2(offsets, e, &centres, v, g, d, grid)
+    };
+    let (mut track, sources_used) = p2(&offsets, &emissions, &near, Directivity::Omni)?;
+    if params.far_side != FarSide::None {
+        let far_emissions: Vec<Emission> = (0..cases.len())
+            .map(|c| emissions[far_case(c)].clone())
+            .collect();
+        let (far_track, _) = p2(&offsets, &far_emissions, &far, Directivity::Omni)?;
+        add_into(&mut track, &far_track);
+    }
+    let wheel = wheel_emissions(&cases, window, bins)?;
+    let wheel_p2 = match wheel {
+        None => None,
+        Some((radial, axial)) => {
+            let centre = PassByGeometry {
+                height_m: near.height_m - params.wheel_centre_height_m,
+                ..near
+            };
+            let far_centre = PassByGeometry {
+                distance_m: far.distance_m,
+                ..centre
+            };
+            let mut sum = p2(&[0.0], &radial, &centre, Directivity::Omni)?.0;
+            add_into(
+                &mut sum,
+                &p2(&[0.0], &axial, &centre, Directivity::LateralDipole)?.0,
+            );
+            if params.far_side != FarSide::None {
+                let pick = |e: &[Emission]| -> Vec<Emission> {
+                    (0..cases.len()).map(|c| e[far_case(c)].clone()).collect()
+                };
+                add_into(
+                    &mut sum,
+                    &p2(&[0.0], &pick(&radial), &far_centre, Directivity::Omni)?.0,
+                );
+                add_into(
+                    &mut sum,
+                    &p2(&[0.0], &pick(&axial), &far_centre, Directivity::LateralDipole)?.0,
+                );
+            }
+            Some(sum)
+        }
+    };
+    let level = |p: Vec<f64>| PassByLevels::from_a_weighted_p2(p, grid.step_s);
+    let (wheel, total) = match wheel_p2 {
+        None => (Vec::new(), Vec::new()),
+        Some(w) => {
+            let total = track
+                .iter()
+                .zip(&w)
+                .map(|(t, w)| level(t.iter().zip(w).map(|(a, b)| a + b).collect()))
+                .collect();
+            (w.into_iter().map(level).collect(), total)
+        }
+    };
+    let time_s = grid.times_s();
+    let passby = PassBy {
         grid,
-    )?;
+        wheel_position_m: time_s.iter().map(|t| v * t).collect(),
+        time_s,
+        sources_used,
+        levels: track.into_iter().map(level).collect(),
+    };
     Ok(PassByResults {
         params: *params,
         passby,
+        wheel,
+        total,
         models: models.len(),
         sources: offsets.len(),
     })
+}
+
+/// The radial and axial band powers with a negative share moved to the other family: the
+/// axial/in-plane cross terms are split half to each ([`crate::noise::wheel_power`]), so a
+/// family whose own power is small can come out below zero in a band while the sum, a
+/// positive form, is not; the band's total is kept (a negative sum, round-off, becomes 0).
+fn split_families(radial_w: &[f64], axial_w: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    radial_w
+        .iter()
+        .zip(axial_w)
+        .map(|(&r, &a)| {
+            if r + a <= 0.0 {
+                (0.0, 0.0)
+            } else if a < 0.0 {
+                (r + a, 0.0)
+            } else if r < 0.0 {
+                (0.0, r + a)
+            } else {
+                (r, a)
+            }
+        })
+        .unzip()
+}
+
+/// `acc[e][i] += add[e][i]`.
+fn add_into(acc: &mut [Vec<f64>], add: &[Vec<f64>]) {
+    for (a, b) in acc.iter_mut().zip(add) {
+        for (x, y) in a.iter_mut().zip(b) {
+            *x += y;
+        }
+    }
+}
+
+/// The wheel's radial and axial emissions of each case (one source each), or `None` for the
+/// rigid wheel (no case has a wheel power); every case or none must have one.
+fn wheel_emissions(
+    cases: &[&PassByCase],
+    window: EmissionWindow,
+    bins: usize,
+) -> Result<Option<(Vec<Emission>, Vec<Emission>)>, PassByError> {
+    let with = cases.iter().filter(|c| c.noise.wheel.is_some()).count();
+    if with == 0 {
+        return Ok(None);
+    }
+    if with != cases.len() {
+        return Err(PassByError::invalid(
+            "wheel sound power",
+            format!("{with} of {} cases", cases.len()),
+            "a wheel power for every model and baseline, or for none",
+        ));
+    }
+    let (mut radial, mut axial) = (Vec::new(), Vec::new());
+    for case in cases {
+        let Some(w) = case.noise.wheel.as_ref() else {
+            continue;
+        };
+        if w.bands != case.noise.bands {
+            return Err(PassByError::invalid(
+                "wheel sound power bands",
+                format!("{} bands", w.bands.len()),
+                "the bands of the track's sound power",
+            ));
+        }
+        let envelope = power_envelope(
+            "wheel emission",
+            &w.emission_a_weighted_w,
+            case.sample_rate_hz,
+            window,
+            bins,
+        )?;
+        let (r, a) = split_families(&w.radial_power_w, &w.axial_power_w);
+        radial.push(Emission {
+            band_power_w: vec![r],
+            envelope: envelope.clone(),
+        });
+        axial.push(Emission {
+            band_power_w: vec![a],
+            envelope,
+        });
+    }
+    Ok(Some((radial, axial)))
 }
 
 #[cfg(test)]

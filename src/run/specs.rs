@@ -8,8 +8,8 @@ use crate::noise::moving::LOAD_NODES_PER_BAY;
 use crate::noise::{FIELD_TRACK_LENGTH_M, NoiseParams, NoiseSpec};
 use crate::passby::synthesis::PassByGeometry;
 use crate::passby::track::MAX_STEP_S;
-use crate::passby::{AcousticMedium, Ground, PassByParams};
-use crate::scenario::GroundKind;
+use crate::passby::{AcousticMedium, FarSide, Ground, PassByParams};
+use crate::scenario::{self, GroundKind};
 use crate::simulation::{run_layout, track_spec};
 
 /// The noise parameters of `s`: the `[noise]` section, the impact position
@@ -54,7 +54,9 @@ pub fn noise_stage_key(s: &Scenario) -> String {
 }
 
 /// The pass-by settings of `s`: the `[noise]` and `[noise.receiver]` sections, the speed and
-/// the impact position; the microphone is `distance_m - rail_offset_m` from the modelled rail.
+/// the impact position; the microphone is `distance_m - rail_offset_m` from the modelled rail
+/// and `distance_m + rail_offset_m` from the far rail; the wheel's centre is its radius above
+/// the rail head.
 pub fn passby_params(s: &Scenario) -> PassByParams {
     let n = &s.noise;
     let r = &n.receiver;
@@ -76,5 +78,12 @@ pub fn passby_params(s: &Scenario) -> PassByParams {
         force_position_m: s.simulation.flat_impact_position_m,
         max_step_s: MAX_STEP_S,
         range_factor: 1.0,
+        far_side: match n.far_side {
+            scenario::FarSide::None => FarSide::None,
+            scenario::FarSide::Baseline => FarSide::Baseline,
+            scenario::FarSide::Same => FarSide::Same,
+        },
+        far_distance_m: r.far_rail_distance_m(),
+        wheel_centre_height_m: s.vehicle.wheel_radius_m,
     }
 }

@@ -29,7 +29,7 @@ pub use limits::{DENSE_COPIES, HISTORY_F64_PER_STEP, LimitsConfig};
 pub use contact::{ContactConfig, HertzInputConfig, NonHertzConfig, NonHertzSolverKind};
 pub use geometry::BUILTIN_MAP;
 pub use geometry::{FlatConfig, FlatShape, ProfilesConfig, RoughnessConfig, WheelSurfaceConfig};
-pub use noise::{ISO3095_ROUGHNESS, NO_ROUGHNESS, NoiseConfig, RailRadiation};
+pub use noise::{FarSide, ISO3095_ROUGHNESS, NO_ROUGHNESS, NoiseConfig, RailRadiation};
 pub use receiver::{GroundKind, ReceiverConfig};
 pub use simulation::SpectralWindow;
 pub use simulation::{SignalConfig, SimulationConfig};

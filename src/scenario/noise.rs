@@ -27,6 +27,33 @@ impl RailRadiation {
     }
 }
 
+/// What the far side of the track (the other rail, the other wheel of the wheelset) adds to
+/// the pass-by (docs/passby.md, "The wheel and the far side").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum FarSide {
+    /// Only the near rail and wheel.
+    #[serde(rename = "none")]
+    None,
+    /// The far wheel rolls without a flat: the far rail and wheel radiate the rolling-noise
+    /// baseline (needs `noise.baseline = true`).
+    #[serde(rename = "baseline")]
+    Baseline,
+    /// The far wheel carries the same flat (a locked, sliding wheelset flats both wheels).
+    #[serde(rename = "same")]
+    Same,
+}
+
+impl FarSide {
+    /// The key's value: `none`, `baseline` or `same`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::None => "none",
+            Self::Baseline => "baseline",
+            Self::Same => "same",
+        }
+    }
+}
+
 /// Sound power of one rail and its half sleepers.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -62,6 +89,9 @@ pub struct NoiseConfig {
     /// Length of the train in m for the pass-by time T_p = L / V of L_Aeq (26: one
     /// vehicle, one flatted wheel).
     pub train_length_m: f64,
+    /// The far rail and wheel in the pass-by: `"same"` (default), `"baseline"` or `"none"`;
+    /// sound power stays per wheel and per rail.
+    pub far_side: FarSide,
     /// The pass-by microphone (`[noise.receiver]`).
     pub receiver: ReceiverConfig,
 }
@@ -88,6 +118,7 @@ impl Default for NoiseConfig {
             roughness_seed: 1,
             baseline: true,
             train_length_m: 26.0,
+            far_side: FarSide::Same,
             receiver: ReceiverConfig::default(),
         }
     }
@@ -152,6 +183,15 @@ impl NoiseConfig {
             ));
         }
         within("noise.train_length_m", self.train_length_m, 1.0, 5000.0)?;
+        if self.enabled && self.far_side == FarSide::Baseline && !self.baseline {
+            return Err(ScenarioError::inconsistent(
+                &["noise.far_side", "noise.baseline"],
+                "noise.far_side = \"baseline\" makes the far rail and wheel radiate the \
+                 rolling-noise baseline: set noise.baseline = true, or noise.far_side = \
+                 \"same\" or \"none\""
+                    .to_string(),
+            ));
+        }
         self.receiver.validate()
     }
 }

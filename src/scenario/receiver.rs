@@ -78,4 +78,10 @@ impl ReceiverConfig {
     pub fn rail_distance_m(&self) -> f64 {
         self.distance_m - self.rail_offset_m
     }
+
+    /// Horizontal distance from the far rail (the other rail of the track, as far beyond the
+    /// centre line as the modelled rail is before it) to the microphone, m.
+    pub fn far_rail_distance_m(&self) -> f64 {
+        self.distance_m + self.rail_offset_m
+    }
 }

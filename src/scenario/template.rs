@@ -342,6 +342,10 @@ const KEY_NOTES: &[(&str, &str)] = &[
         "train length for the pass-by time T_p = L / V of L_Aeq, m",
     ),
     (
+        "noise.far_side",
+        "far rail and wheel in the pass-by: \"same\" (the same flat), \"baseline\" (rolling noise) or \"none\"",
+    ),
+    (
         "noise.receiver.distance_m",
         "microphone distance from the track centre line, m",
     ),
