@@ -5,7 +5,7 @@
 mod common;
 
 use railimpact::app::run_cmd::{ContactChoice, run as run_cmd};
-use railimpact::passby::{PassByParams, PassByResults};
+use railimpact::passby::{FarSide, PassByParams, PassByResults};
 use railimpact::run::{Results, passby_params};
 use railimpact::simulation::ContactModel;
 use railimpact::{RunOptions, Scenario, run};
@@ -58,7 +58,11 @@ fn one_point_source_in_place_of_the_field_gives_the_closed_form() {
             .sum::<f64>()
             / 1e-12)
             .log10();
-    let params = passby_params(&s);
+    // The near rail alone: the closed form is of one source.
+    let params = PassByParams {
+        far_side: FarSide::None,
+        ..passby_params(&s)
+    };
     let d = (6.75f64 * 6.75 + 1.2 * 1.2).sqrt();
     let v = s.vehicle.speed_m_s;
     let air = 10.0 * (1.21 * 343.0 * 1e-12 / 4e-10f64).log10();

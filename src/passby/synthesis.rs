@@ -333,13 +333,14 @@ impl PassByLevels {
             .iter()
             .map(|y| 10.0 * (y / p0).log10())
             .collect();
-        let (lafmax_index, lafmax_db) = lpaf_db
-            .iter()
-            .copied()
-            .enumerate()
-            .fold((0, f64::NEG_INFINITY), |best, (i, l)| {
-                if l > best.1 { (i, l) } else { best }
-            });
+        let (lafmax_index, lafmax_db) =
+            lpaf_db
+                .iter()
+                .copied()
+                .enumerate()
+                .fold((0, f64::NEG_INFINITY), |best, (i, l)| {
+                    if l > best.1 { (i, l) } else { best }
+                });
         let exposure: f64 = p2.iter().sum::<f64>() * step_s;
         Self {
             a_weighted_p2_pa2: p2,
@@ -765,5 +766,136 @@ mod tests {
             let p2 = pass_by(&offsets, &e, &[1000.0], v, &g, doubled).unwrap();
             assert!((p2.levels[0].sel_db - l.sel_db).abs() < 0.1);
         }
+    }
+
+    /// The p^2 of one source of power `w` (1 kHz) moving along x at `v`, at the microphone of
+    /// `g`, from the textbook retarded time: c0 (t - t_e) = sqrt((V t_e)^2 + D^2) gives
+    /// t_e = (c0^2 t - sqrt(V^2 c0^2 t^2 + (c0^2 - V^2) D^2)) / (c0^2 - V^2); then
+    /// p^2 = g rho0 c0 W D(theta) / (4 pi r^2) / (1 + V x / (r c0)) at the emission point
+    /// x = V t_e, r = c0 (t - t_e), D(theta) = 3 (d/r)^2 for the dipole along the axle.
+    fn retarded_p2(w: f64, v: f64, g: &PassByGeometry, dipole: bool, t: f64) -> f64 {
+        let c0 = g.medium.sound_speed_m_s;
+        let d2 = g.distance_m.powi(2) + g.height_m.powi(2);
+        let (c2, v2) = (c0 * c0, v * v);
+        let te = (c2 * t - (v2 * c2 * t * t + (c2 - v2) * d2).sqrt()) / (c2 - v2);
+        let (x, r) = (v * te, c0 * (t - te));
+        let directivity = if dipole {
+            3.0 * (g.distance_m / r).powi(2)
+        } else {
+            1.0
+        };
+        let rho_c = g.medium.density_kg_m3 * c0;
+        2.0 * rho_c * w * directivity / (4.0 * PI * r * r) / (1.0 + v * x / (r * c0))
+    }
+
+    #[test]
+    fn a_moving_wheel_dipole_and_omni_follow_the_retarded_closed_form() {
+        // The wheel's centre 0.46 m above the rail head: the microphone 0.74 m above it,
+        // 6.75 m across. Each sample against the retarded-time closed form (the pass-by
+        // computes the delay by another, rationalised root); SEL against
+        // integral p^2 dt = integral over emission time (the Doppler factor is dt_e/dt):
+        // omni g rho0 c0 W / (4 D V) (the existing closed form), dipole
+        // g rho0 c0 W 3 d^2 / (4 pi) integral dt / (V^2 t^2 + D^2)^2
+        // = g rho0 c0 W 3 d^2 / (8 D^3 V); the pass from -T to T, T = 400 D / V, misses
+        // 2/(pi 400) of the omni's exposure (-0.007 dB) and less of the dipole's.
+        let g = PassByGeometry {
+            height_m: 1.2 - 0.46,
+            ..geometry(Ground::Reflecting)
+        };
+        let big_d = (g.distance_m.powi(2) + g.height_m.powi(2)).sqrt();
+        let w = 1e-3;
+        let rho_c = 1.21 * 343.0;
+        for v in [40.0 / 3.6, 120.0 / 3.6] {
+            let t_end = 400.0 * big_d / v;
+            let e = [steady(1, &[w])];
+            for (dipole, dir) in [
+                (false, Directivity::Omni),
+                (true, Directivity::LateralDipole),
+            ] {
+                let grid = grid(-t_end, t_end, 1e-3);
+                let (p2, _) = a_weighted_p2(&[0.0], &e, &[1000.0], v, &g, dir, grid).unwrap();
+                let mut worst: f64 = 0.0;
+                for (t, p) in grid.times_s().iter().zip(&p2[0]) {
+                    let exact = retarded_p2(w, v, &g, dipole, *t);
+                    worst = worst.max((10.0 * (p / exact).log10()).abs());
+                }
+                assert!(worst < 1e-6, "v {v}, dipole {dipole}: {worst} dB");
+                let l = PassByLevels::from_a_weighted_p2(p2[0].clone(), grid.step_s);
+                let exposure = if dipole {
+                    2.0 * rho_c * w * 3.0 * g.distance_m.powi(2) / (8.0 * big_d.powi(3) * v)
+                } else {
+                    2.0 * rho_c * w / (4.0 * big_d * v)
+                };
+                let expected = 10.0 * (exposure / 4e-10).log10();
+                assert!(
+                    (l.sel_db - expected).abs() < 0.01,
+                    "v {v}, dipole {dipole}: SEL {} vs {expected}",
+                    l.sel_db
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn the_delay_and_doppler_terms_vanish_as_the_mach_number() {
+        // Against the quasi-static dipole p^2 = g rho0 c0 W 3 d^2 / (4 pi (V^2 t^2 + D^2)^2)
+        // (no delay, no Doppler factor) the largest difference over the event |t| < 2 D / V
+        // is of first order in M = V / c0: ten times the speed, ten times the difference
+        // (within 15 %), and at 120 km/h (M = 0.097) below 10 lg e (4 M) / (1 - M) dB.
+        let g = PassByGeometry {
+            height_m: 0.74,
+            ..geometry(Ground::Reflecting)
+        };
+        let d2 = g.distance_m.powi(2) + g.height_m.powi(2);
+        let big_d = d2.sqrt();
+        let e = [steady(1, &[1e-3])];
+        let worst_db = |v: f64| -> f64 {
+            let t_end = 2.0 * big_d / v;
+            let grid = grid(-t_end, t_end, t_end / 2000.0);
+            let (p2, _) = a_weighted_p2(
+                &[0.0],
+                &e,
+                &[1000.0],
+                v,
+                &g,
+                Directivity::LateralDipole,
+                grid,
+            )
+            .unwrap();
+            grid.times_s()
+                .iter()
+                .zip(&p2[0])
+                .map(|(t, p)| {
+                    let qs = 2.0 * 1.21 * 343.0 * 1e-3 * 3.0 * g.distance_m.powi(2)
+                        / (4.0 * PI * (v * v * t * t + d2).powi(2));
+                    (10.0 * (p / qs).log10()).abs()
+                })
+                .fold(0.0, f64::max)
+        };
+        let (slow, fast) = (worst_db(1.0), worst_db(10.0));
+        println!("quasi-static dipole: largest difference {slow:.5} dB at 1 m/s, {fast:.5} at 10");
+        assert!((fast / slow / 10.0 - 1.0).abs() < 0.15, "{slow} {fast}");
+        let m = 120.0 / 3.6 / 343.0;
+        let at_120 = worst_db(120.0 / 3.6);
+        println!("at 120 km/h: {at_120:.3} dB");
+        assert!(at_120 < 10.0 * std::f64::consts::LOG10_E * 4.0 * m / (1.0 - m));
+    }
+
+    #[test]
+    fn the_dipole_directivity_integrates_to_the_power() {
+        // Mean of 3 cos^2(theta) over the sphere (d(cos theta) uniform): 1, by the midpoint
+        // rule on 10^4 bands (error ~1e-8); on the axis 3 (4.8 dB), across it 0.
+        let n = 10_000;
+        let mean: f64 = (0..n)
+            .map(|i| {
+                let c = -1.0 + (i as f64 + 0.5) * 2.0 / n as f64;
+                Directivity::LateralDipole.factor(c, 1.0)
+            })
+            .sum::<f64>()
+            / n as f64;
+        assert!((mean - 1.0).abs() < 1e-7, "{mean}");
+        assert_eq!(Directivity::LateralDipole.factor(2.0, 2.0), 3.0);
+        assert_eq!(Directivity::LateralDipole.factor(0.0, 2.0), 0.0);
+        assert_eq!(Directivity::Omni.factor(0.3, 2.0), 1.0);
     }
 }

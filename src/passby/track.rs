@@ -422,7 +422,13 @@ pub fn track_pass_by(
                 );
                 add_into(
                     &mut sum,
-                    &p2(&[0.0], &pick(&axial), &far_centre, Directivity::LateralDipole)?.0,
+                    &p2(
+                        &[0.0],
+                        &pick(&axial),
+                        &far_centre,
+                        Directivity::LateralDipole,
+                    )?
+                    .0,
                 );
             }
             Some(sum)
@@ -615,5 +621,230 @@ mod tests {
                 .is_none()
         );
         assert!(force_envelope(&vec![3.3e4; 50], 50.0, w, 100).is_err());
+    }
+
+    /// A case of `noise` with a 1 s window of a force pulse at 0.3 s (10 kHz).
+    fn pulse_force() -> Vec<f64> {
+        (0..10_000)
+            .map(|i| {
+                if (2999..3020).contains(&i) {
+                    5e4
+                } else {
+                    3.3e4
+                }
+            })
+            .collect()
+    }
+    const WINDOW: EmissionWindow = EmissionWindow {
+        period_s: 1.0,
+        impact_time_s: 0.3,
+    };
+    fn params(distance_m: f64, far_side: FarSide) -> PassByParams {
+        PassByParams {
+            geometry: PassByGeometry {
+                distance_m,
+                height_m: 1.2,
+                ground: crate::passby::Ground::Reflecting,
+                medium: crate::passby::AcousticMedium {
+                    density_kg_m3: 1.21,
+                    sound_speed_m_s: 343.0,
+                },
+            },
+            train_length_m: 26.0,
+            speed_m_s: 25.0,
+            force_position_m: 1.5,
+            max_step_s: 4e-3,
+            range_factor: 1.0,
+            far_side,
+            far_distance_m: distance_m + 1.5,
+            wheel_centre_height_m: 0.46,
+        }
+    }
+    /// `noise` with a wheel radiating `radial` and `axial` (W per band) and an emission that
+    /// rings: exp(-t / 0.2 s) after the impact, periodic over the window.
+    fn with_wheel(noise: NoiseResults, radial: [f64; 2], axial: [f64; 2]) -> NoiseResults {
+        with_wheel_emission(noise, radial, axial, true)
+    }
+    /// As [`with_wheel`], the emission constant unless `ringing`.
+    fn with_wheel_emission(
+        mut noise: NoiseResults,
+        radial: [f64; 2],
+        axial: [f64; 2],
+        ringing: bool,
+    ) -> NoiseResults {
+        noise.wheel = Some(crate::noise::wheel_power::WheelPower {
+            bands: noise.bands.clone(),
+            axial_power_w: axial.to_vec(),
+            radial_power_w: radial.to_vec(),
+            cross_mode_power_w: vec![0.0; 2],
+            emission_a_weighted_w: (0..10_000)
+                .map(|i| {
+                    if ringing {
+                        (-((i as f64 * 1e-4 - 0.3).rem_euclid(1.0)) / 0.2).exp()
+                    } else {
+                        1.0
+                    }
+                })
+                .collect(),
+        });
+        noise
+    }
+    fn scaled(mut noise: NoiseResults, factor: f64) -> NoiseResults {
+        noise.rail_power_w.iter_mut().for_each(|w| *w *= factor);
+        noise.sleeper_power_w.iter_mut().for_each(|w| *w *= factor);
+        noise
+    }
+    fn run(
+        p: &PassByParams,
+        flat: &NoiseResults,
+        base: &NoiseResults,
+        force: &[f64],
+    ) -> PassByResults {
+        let case = |noise| PassByCase {
+            noise,
+            force_n: force,
+            sample_rate_hz: 10_000.0,
+        };
+        track_pass_by(p, &[case(flat)], &[case(base)], WINDOW).unwrap()
+    }
+
+    #[test]
+    fn the_far_side_far_away_doubles_the_energy_and_the_baseline_lies_between() {
+        // Microphone 500 m from the near rail: the far rail at 501.5 m adds
+        // 10 lg(1 + D^2/D'^2) = 3.010 - 0.013 dB (equal incoherent sources); with the
+        // baseline (10 dB weaker) on the far side the flat's level lies between.
+        // A constant force: the far rail's sound arrives 1.5 m / c0 = 4.4 ms later, which
+        // lowers the F-weighted maximum of a pulsed emission's sum (by up to
+        // 10 lg(2 / (1 + exp(-4.4 ms / tau_F))) = 0.08 dB) but not its exposure.
+        let flat = field();
+        let base = scaled(field(), 0.1);
+        let force = vec![3.3e4; 10_000];
+        let none = run(&params(500.0, FarSide::None), &flat, &base, &force);
+        let same = run(&params(500.0, FarSide::Same), &flat, &base, &force);
+        let baseline = run(&params(500.0, FarSide::Baseline), &flat, &base, &force);
+        let (n, s, b) = (
+            &none.model_levels()[0],
+            &same.model_levels()[0],
+            &baseline.model_levels()[0],
+        );
+        for (what, gain) in [
+            ("SEL", s.sel_db - n.sel_db),
+            ("L_AFmax", s.lafmax_db - n.lafmax_db),
+        ] {
+            assert!((gain - 3.0103).abs() < 0.05, "{what}: +{gain} dB");
+        }
+        assert!(n.sel_db < b.sel_db && b.sel_db < s.sel_db);
+        assert!(n.lafmax_db < b.lafmax_db && b.lafmax_db < s.lafmax_db);
+        // Flat + baseline (0.1 the power): 10 lg(1 + 0.1) = 0.41 dB over the near side alone.
+        assert!((b.sel_db - n.sel_db - 10.0 * 1.1f64.log10()).abs() < 0.05);
+        // The baselines' far side is their own.
+        let (bn, bs) = (&none.baseline_levels()[0], &baseline.baseline_levels()[0]);
+        assert!((bs.sel_db - bn.sel_db - 3.0103).abs() < 0.05);
+        // The pulsed force: the exposure still doubles.
+        let pulse = pulse_force();
+        let none = run(&params(500.0, FarSide::None), &flat, &base, &pulse);
+        let same = run(&params(500.0, FarSide::Same), &flat, &base, &pulse);
+        let gain = same.model_levels()[0].sel_db - none.model_levels()[0].sel_db;
+        assert!((gain - 3.0103).abs() < 0.05, "pulsed SEL: +{gain} dB");
+        let force = pulse;
+        // Without a baseline "baseline" is refused.
+        let case = PassByCase {
+            noise: &flat,
+            force_n: &force,
+            sample_rate_hz: 10_000.0,
+        };
+        assert!(track_pass_by(&params(500.0, FarSide::Baseline), &[case], &[], WINDOW).is_err());
+    }
+
+    #[test]
+    fn the_total_is_the_energetic_sum_of_wheel_and_track_per_sample() {
+        let flat = with_wheel(field(), [1e-4, 3e-3], [1e-5, 2e-4]);
+        let base = with_wheel(scaled(field(), 0.1), [1e-5, 3e-4], [0.0, 2e-5]);
+        let force = pulse_force();
+        for far in [FarSide::None, FarSide::Same, FarSide::Baseline] {
+            let r = run(&params(6.75, far), &flat, &base, &force);
+            assert_eq!((r.wheel.len(), r.total.len()), (2, 2));
+            for c in 0..2 {
+                let (t, w, sum) = (&r.passby.levels[c], &r.wheel[c], &r.total[c]);
+                for i in 0..t.lpaf_db.len() {
+                    let e = 10.0
+                        * (10f64.powf(t.lpaf_db[i] / 10.0) + 10f64.powf(w.lpaf_db[i] / 10.0))
+                            .log10();
+                    assert!((sum.lpaf_db[i] - e).abs() < 1e-9, "{far:?} {c} {i}");
+                }
+                let e = 10.0 * (10f64.powf(t.sel_db / 10.0) + 10f64.powf(w.sel_db / 10.0)).log10();
+                assert!((sum.sel_db - e).abs() < 1e-9);
+            }
+        }
+        // The wheel's SEL against its closed form at constant power: radial omni
+        // W_A rho0 c0 / (2 D V) + axial dipole W_A rho0 c0 3 d^2 / (4 D^3 V), D to the wheel
+        // centre (height 1.2 - 0.46 m); the automatic range (from the track) ends 30 dB
+        // down: within 0.1 dB below. (The 1 s envelope period here is longer than the
+        // 0.27 s the wheel takes to pass D: a ringing emission would weigh the pass unevenly;
+        // a run's period, one revolution, is well below D / V.)
+        let flat = with_wheel_emission(field(), [1e-4, 3e-3], [1e-5, 2e-4], false);
+        let r = run(&params(6.75, FarSide::None), &flat, &base, &force);
+        let a = |f: f64| 10f64.powf(crate::signal::weighting::a_weighting_db(f) / 10.0);
+        let (fa, fb) = (flat.bands[0].centre_hz(), flat.bands[1].centre_hz());
+        let radial = 1e-4 * a(fa) + 3e-3 * a(fb);
+        let axial = 1e-5 * a(fa) + 2e-4 * a(fb);
+        let (d, z) = (6.75f64, 0.74f64);
+        let big_d = (d * d + z * z).sqrt();
+        let rho_c = 1.21 * 343.0;
+        let exposure = rho_c * radial / (2.0 * big_d * 25.0)
+            + rho_c * axial * 3.0 * d * d / (4.0 * big_d.powi(3) * 25.0);
+        let expected = 10.0 * (exposure / 4e-10).log10();
+        let got = r.wheel[0].sel_db;
+        assert!(
+            got - expected < 0.001 && got - expected > -0.1,
+            "{got} vs {expected}"
+        );
+    }
+
+    #[test]
+    fn without_a_wheel_power_the_track_alone_is_the_old_pass_by() {
+        // The rigid wheel: no wheel source, no total, and with far_side "none" exactly the
+        // pass-by of the track's sources alone (synthesis::pass_by on the same grid).
+        let (flat, base) = (field(), scaled(field(), 0.1));
+        let force = pulse_force();
+        let p = params(6.75, FarSide::None);
+        let r = run(&p, &flat, &base, &force);
+        assert!(r.wheel.is_empty() && r.total.is_empty());
+        assert!(r.model_total_levels().is_empty() && r.baseline_wheel_levels().is_empty());
+        let bins = 250;
+        let emissions: Vec<Emission> = [&flat, &base]
+            .iter()
+            .map(|n| Emission {
+                band_power_w: track_sources(n, 1.5).unwrap().1,
+                envelope: force_envelope(&force, 10_000.0, WINDOW, bins).unwrap(),
+            })
+            .collect();
+        let (offsets, _) = track_sources(&flat, 1.5).unwrap();
+        let centres: Vec<f64> = flat.bands.iter().map(|b| b.centre_hz()).collect();
+        let old = super::super::synthesis::pass_by(
+            &offsets,
+            &emissions,
+            &centres,
+            25.0,
+            &p.geometry,
+            r.passby.grid,
+        )
+        .unwrap();
+        assert_eq!(old, r.passby);
+        // A wheel power in one case only is refused.
+        let wheel = with_wheel(field(), [1e-4, 1e-4], [1e-5, 1e-5]);
+        let case = |noise| PassByCase {
+            noise,
+            force_n: &force,
+            sample_rate_hz: 10_000.0,
+        };
+        assert!(track_pass_by(&p, &[case(&wheel)], &[case(&base)], WINDOW).is_err());
+    }
+
+    #[test]
+    fn a_negative_family_share_goes_to_the_other_family() {
+        let (r, a) = split_families(&[1.0, -0.1, 2.0, -1.0], &[-0.2, 0.5, 1.0, 0.5]);
+        assert_eq!(r, vec![0.8, 0.0, 2.0, 0.0]);
+        assert_eq!(a, vec![0.0, 0.4, 1.0, 0.0]);
     }
 }
