@@ -111,13 +111,18 @@ pub fn table(default: &Value, smooth: &Value) -> Result<String, String> {
         &db,
     );
     out += &row(
-        "pass-by L_AFmax (dB re 20 µPa)",
+        "pass-by L_AFmax, both rails + half sleepers (dB re 20 µPa)",
         &["noise.passby.lafmax_db"],
         &db,
     );
     out += &row(
-        "pass-by SEL, L_AE (dB re (20 µPa)² s)",
+        "pass-by SEL, L_AE, both rails + half sleepers (dB re (20 µPa)² s)",
         &["noise.passby.sel_db"],
+        &db,
+    );
+    out += &row(
+        "pass-by L_AFmax / SEL, both wheels + track (dB re 20 µPa)",
+        &["noise.passby.total_lafmax_db", "noise.passby.total_sel_db"],
         &db,
     );
     let laeq = match (train, t_p) {

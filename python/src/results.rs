@@ -285,12 +285,25 @@ fn results_dict<'py>(
             .iter()
             .map(|m| format!("baseline_{}", m.model.name()));
         let levels = PyDict::new(py);
-        for (name, l) in names.chain(baseline).zip(&p.passby.levels) {
+        let tp = p.params.pass_time_s();
+        for (i, (name, l)) in names.chain(baseline).zip(&p.passby.levels).enumerate() {
             t.set_item(format!("{name}_lpaf_db"), array(py, l.lpaf_db.clone()))?;
             let figures = PyDict::new(py);
             figures.set_item("lafmax_db", l.lafmax_db)?;
             figures.set_item("sel_db", l.sel_db)?;
-            figures.set_item("laeq_db", l.laeq_db(p.params.pass_time_s()))?;
+            figures.set_item("laeq_db", l.laeq_db(tp))?;
+            // The flexible wheel's and wheel + track, as summary.json's wheel_* and total_*.
+            for (source, list) in [("wheel", &p.wheel), ("total", &p.total)] {
+                if let Some(w) = list.get(i) {
+                    t.set_item(
+                        format!("{name}_{source}_lpaf_db"),
+                        array(py, w.lpaf_db.clone()),
+                    )?;
+                    figures.set_item(format!("{source}_lafmax_db"), w.lafmax_db)?;
+                    figures.set_item(format!("{source}_sel_db"), w.sel_db)?;
+                    figures.set_item(format!("{source}_laeq_db"), w.laeq_db(tp))?;
+                }
+            }
             levels.set_item(name, figures)?;
         }
         let out = PyDict::new(py);

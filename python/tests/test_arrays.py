@@ -78,6 +78,12 @@ def test_noise_tables_and_passby():
     assert b.metrics["peak_contact_force_n"] < m.metrics["peak_contact_force_n"]
     assert res.passby_levels["baseline_hertz"]["sel_db"] < res.passby_levels["hertz"]["sel_db"]
     assert "baseline_hertz_lpaf_db" in p
+    # The flexible wheel (default): the wheel and wheel + track, whose exposures add up.
+    lv = res.passby_levels["hertz"]
+    e = lambda db: 10 ** (db / 10)
+    assert abs(e(lv["sel_db"]) + e(lv["wheel_sel_db"]) - e(lv["total_sel_db"])) < 1e-9 * e(lv["total_sel_db"])
+    assert abs(p["hertz_total_lpaf_db"].max() - lv["total_lafmax_db"]) < 1e-9
+    assert "baseline_hertz_wheel_lpaf_db" in p
 
 
 def test_no_copies_kept_alive(quick):

@@ -16,8 +16,10 @@
 //!
 //! All sit at rail-head height at the offset x - x0 from the wheel and move with it (the
 //! field of the n-th impact, at x0 + n 2 pi R, stands where it struck; averaged over a
-//! revolution it travels with the wheel). The rigid wheel's own radiation is not included
-//! (docs/noise.md).
+//! revolution it travels with the wheel). The flexible wheel adds a source at its centre
+//! (radial power omnidirectional, axial power a dipole along the axle, its envelope from its
+//! modes), and [`FarSide`] the far rail and wheel ([`track_pass_by`]; docs/passby.md, "The
+//! wheel and the far side"). The rigid wheel's own radiation is not included (docs/noise.md).
 //!
 //! Emission envelope: the impact repeats once per revolution, and the window is whole
 //! revolutions; within it the emission follows the instantaneous power of the dynamic contact
