@@ -204,9 +204,11 @@ fn run_writes_passby_csv_plots_and_summary() {
     assert!(text.contains("pass-by L_AFmax (dB re 20 uPa)"), "{text}");
     let csv = std::fs::read_to_string(out.join("passby.csv")).unwrap();
     let mut lines = csv.lines();
+    // The track, then the flexible wheel's and wheel + track (tests/passby_wheel.rs).
     assert_eq!(
         lines.next().unwrap(),
-        "time_s,wheel_position_m,hertz_lpaf_db,baseline_hertz_lpaf_db"
+        "time_s,wheel_position_m,hertz_lpaf_db,hertz_wheel_lpaf_db,hertz_total_lpaf_db,\
+         baseline_hertz_lpaf_db,baseline_hertz_wheel_lpaf_db,baseline_hertz_total_lpaf_db"
     );
     let rows: Vec<Vec<f64>> = lines
         .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
@@ -229,7 +231,7 @@ fn run_writes_passby_csv_plots_and_summary() {
     let base_max = pb["baseline_lafmax_db"].as_f64().unwrap();
     assert!((pb["delta_sel_db"].as_f64().unwrap() - (sel - base_sel)).abs() < 1e-9);
     assert!((pb["delta_lafmax_db"].as_f64().unwrap() - (lafmax - base_max)).abs() < 1e-9);
-    let csv_base = rows.iter().map(|r| r[3]).fold(f64::NEG_INFINITY, f64::max);
+    let csv_base = rows.iter().map(|r| r[5]).fold(f64::NEG_INFINITY, f64::max);
     assert!((csv_base - base_max).abs() <= 0.005 + 1e-9);
     // The flat is louder than rolling noise on the ISO 3095 limit roughness.
     assert!(lafmax > base_max && sel > base_sel);

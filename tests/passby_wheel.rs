@@ -39,8 +39,8 @@ const TRACK_KEYS: [&str; 8] = [
     "baseline_sel_db",
     "delta_lafmax_db",
     "delta_sel_db",
-    "lafmax_db",
     "laeq_db",
+    "lafmax_db",
     "sel_db",
     "settings",
 ];
