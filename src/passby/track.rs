@@ -497,13 +497,16 @@ fn add_into(acc: &mut [Vec<f64>], add: &[Vec<f64>]) {
     }
 }
 
+/// The wheel's radial and axial emissions, one per case.
+type WheelEmissions = (Vec<Emission>, Vec<Emission>);
+
 /// The wheel's radial and axial emissions of each case (one source each), or `None` for the
 /// rigid wheel (no case has a wheel power); every case or none must have one.
 fn wheel_emissions(
     cases: &[&PassByCase],
     window: EmissionWindow,
     bins: usize,
-) -> Result<Option<(Vec<Emission>, Vec<Emission>)>, PassByError> {
+) -> Result<Option<WheelEmissions>, PassByError> {
     let with = cases.iter().filter(|c| c.noise.wheel.is_some()).count();
     if with == 0 {
         return Ok(None);
