@@ -16,8 +16,10 @@
 //!
 //! All sit at rail-head height at the offset x - x0 from the wheel and move with it (the
 //! field of the n-th impact, at x0 + n 2 pi R, stands where it struck; averaged over a
-//! revolution it travels with the wheel). The rigid wheel's own radiation is not included
-//! (docs/noise.md).
+//! revolution it travels with the wheel). The flexible wheel adds a source at its centre
+//! (radial power omnidirectional, axial power a dipole along the axle, its envelope from its
+//! modes), and [`FarSide`] the far rail and wheel ([`track_pass_by`]; docs/passby.md, "The
+//! wheel and the far side"). The rigid wheel's own radiation is not included (docs/noise.md).
 //!
 //! Emission envelope: the impact repeats once per revolution, and the window is whole
 //! revolutions; within it the emission follows the instantaneous power of the dynamic contact
@@ -32,8 +34,8 @@
 //! baselines), a multiply-add per emission; the weakest sources (1e-4 of the power) are
 //! dropped first ([`super::synthesis::DROPPED_POWER_FRACTION`]).
 
-use super::synthesis::{Emission, EmissionEnvelope, PassBy, PassByGeometry, PassByLevels};
-use super::synthesis::{TimeGrid, pass_by};
+use super::synthesis::{Directivity, Emission, EmissionEnvelope, PassBy, PassByGeometry};
+use super::synthesis::{PassByLevels, TimeGrid, a_weighted_p2};
 use super::{PassByError, positive};
 use crate::noise::NoiseResults;
 
@@ -59,6 +61,25 @@ pub struct PassByParams {
     /// The automatic time range ([`TimeGrid::automatic`]) times this factor (1; 2 doubles
     /// the distance range, for convergence checks).
     pub range_factor: f64,
+    /// The sources on the far side of the track: the other rail and the other wheel of the
+    /// wheelset.
+    pub far_side: FarSide,
+    /// Horizontal distance from the far rail (and the far wheel) to the microphone, m.
+    pub far_distance_m: f64,
+    /// Height of the wheel's centre above the rail head (the wheel's radius R), m.
+    pub wheel_centre_height_m: f64,
+}
+
+/// What the far rail and the far wheel of the wheelset radiate in the pass-by.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FarSide {
+    /// Nothing: the near rail (and wheel) alone.
+    None,
+    /// The far wheel rolls without a flat: the far rail and wheel radiate each model's
+    /// rolling-noise baseline (which must have been computed).
+    Baseline,
+    /// The far wheel carries the same flat: the near side's sources, at the far distance.
+    Same,
 }
 
 impl PassByParams {
@@ -94,8 +115,15 @@ pub struct EmissionWindow {
 pub struct PassByResults {
     /// The settings.
     pub params: PassByParams,
-    /// Reception times, wheel positions, and the levels of the models then the baselines.
+    /// Reception times, wheel positions, and the levels of the track (rails and half
+    /// sleepers, near and, per [`PassByParams::far_side`], far) of the models then the
+    /// baselines.
     pub passby: PassBy,
+    /// The wheel's levels (near and far wheel), in the order of `passby.levels`; empty for
+    /// the rigid wheel (no wheel source).
+    pub wheel: Vec<PassByLevels>,
+    /// Track plus wheel, sample by sample, in the same order; empty for the rigid wheel.
+    pub total: Vec<PassByLevels>,
     /// Number of models (the first entries of `passby.levels`).
     pub models: usize,
     /// Sources of each emission before the weakest were dropped (rail samples + sleepers).
@@ -103,14 +131,34 @@ pub struct PassByResults {
 }
 
 impl PassByResults {
-    /// The levels of the models, in the run's order.
+    /// The track's levels of the models, in the run's order.
     pub fn model_levels(&self) -> &[PassByLevels] {
         &self.passby.levels[..self.models]
     }
 
-    /// The levels of the baselines (empty without a baseline), in the same order.
+    /// The track's levels of the baselines (empty without a baseline), in the same order.
     pub fn baseline_levels(&self) -> &[PassByLevels] {
         &self.passby.levels[self.models..]
+    }
+
+    /// The wheel's levels of the models (empty for the rigid wheel).
+    pub fn model_wheel_levels(&self) -> &[PassByLevels] {
+        &self.wheel[..self.models.min(self.wheel.len())]
+    }
+
+    /// The wheel's levels of the baselines (empty for the rigid wheel or without a baseline).
+    pub fn baseline_wheel_levels(&self) -> &[PassByLevels] {
+        &self.wheel[self.models.min(self.wheel.len())..]
+    }
+
+    /// Track plus wheel of the models (empty for the rigid wheel).
+    pub fn model_total_levels(&self) -> &[PassByLevels] {
+        &self.total[..self.models.min(self.total.len())]
+    }
+
+    /// Track plus wheel of the baselines (empty for the rigid wheel or without a baseline).
+    pub fn baseline_total_levels(&self) -> &[PassByLevels] {
+        &self.total[self.models.min(self.total.len())..]
     }
 }
 
@@ -185,29 +233,50 @@ pub fn force_envelope(
     window: EmissionWindow,
     bins: usize,
 ) -> Result<Option<EmissionEnvelope>, PassByError> {
-    positive("force sample rate (Hz)", sample_rate_hz)?;
-    positive("window period (s)", window.period_s)?;
-    let n = force_n.len();
-    if n < bins || bins == 0 || force_n.iter().any(|f| !f.is_finite()) {
+    if force_n.iter().any(|f| !f.is_finite()) {
         return Err(PassByError::invalid(
             "contact force over the window",
-            format!("{n} samples"),
-            format!("finite values, at least one per envelope bin ({bins})"),
+            format!("{} samples", force_n.len()),
+            "finite values",
         ));
     }
-    let mean = force_n.iter().sum::<f64>() / n as f64;
+    let mean = force_n.iter().sum::<f64>() / force_n.len().max(1) as f64;
+    let power: Vec<f64> = force_n.iter().map(|f| (f - mean).powi(2)).collect();
+    power_envelope("contact force", &power, sample_rate_hz, window, bins)
+}
+
+/// The emission envelope of an instantaneous power (any non-negative series proportional to
+/// it, `what` naming it in errors) over the window, binned as [`force_envelope`]; `None`
+/// when it is zero throughout.
+pub fn power_envelope(
+    what: &str,
+    power: &[f64],
+    sample_rate_hz: f64,
+    window: EmissionWindow,
+    bins: usize,
+) -> Result<Option<EmissionEnvelope>, PassByError> {
+    positive(&format!("{what} sample rate (Hz)"), sample_rate_hz)?;
+    positive("window period (s)", window.period_s)?;
+    let n = power.len();
+    if n < bins || bins == 0 || power.iter().any(|p| !(p.is_finite() && *p >= 0.0)) {
+        return Err(PassByError::invalid(
+            format!("{what} over the window"),
+            format!("{n} samples"),
+            format!("finite values >= 0, at least one per envelope bin ({bins})"),
+        ));
+    }
     let h = window.period_s / bins as f64;
     let mut sum = vec![0.0; bins];
     let mut count = vec![0usize; bins];
-    for (i, f) in force_n.iter().enumerate() {
+    for (i, p) in power.iter().enumerate() {
         let t = i as f64 / sample_rate_hz - window.impact_time_s;
         let k = ((t / h).round() as i64).rem_euclid(bins as i64) as usize;
-        sum[k] += (f - mean).powi(2);
+        sum[k] += p;
         count[k] += 1;
     }
     if count.contains(&0) {
         return Err(PassByError::invalid(
-            "contact force sample rate (Hz)",
+            format!("{what} sample rate (Hz)"),
             sample_rate_hz,
             format!("at least one sample per envelope bin of {h} s"),
         ));
@@ -221,8 +290,19 @@ pub fn force_envelope(
 
 /// The pass-by of a run's `models` and their `baseline` (empty or one per model): the
 /// sources of each field, the force envelopes, one automatic time grid for all
-/// ([`TimeGrid::automatic`], scaled by `range_factor`) with a step of the window period over
-/// a whole number of bins of at most `max_step_s`, and the levels.
+/// ([`TimeGrid::automatic`] on the near track's sources, scaled by `range_factor`) with a step
+/// of the window period over a whole number of bins of at most `max_step_s`, and the levels.
+///
+/// Sources (docs/passby.md, "The wheel and the far side"): the near rail and half sleepers at
+/// rail-head height, `geometry.distance_m` from the microphone; with [`FarSide::Same`] or
+/// [`FarSide::Baseline`] the same sources at `far_distance_m` carrying the case's own or its
+/// baseline's powers and envelope; with the flexible wheel (every case's
+/// [`NoiseResults::wheel`]) the wheel at its centre, offset 0, `wheel_centre_height_m` above
+/// the rail head, its radial power omnidirectional and its axial power a dipole along the
+/// axle ([`Directivity::LateralDipole`]), its envelope that of its modes' A-weighted
+/// instantaneous power ([`crate::noise::wheel_power::WheelPower::emission_a_weighted_w`]);
+/// and the far wheel likewise. All incoherent, each with the image of a reflecting ground at
+/// its own distance.
 pub fn track_pass_by(
     params: &PassByParams,
     models: &[PassByCase],
@@ -233,9 +313,10 @@ pub fn track_pass_by(
     positive("pass-by range factor", params.range_factor)?;
     let bins = (window.period_s / params.max_step_s).ceil().max(1.0) as usize;
     let step_s = window.period_s / bins as f64;
+    let cases: Vec<&PassByCase> = models.iter().chain(baseline).collect();
     let mut offsets: Option<Vec<f64>> = None;
-    let mut emissions = Vec::with_capacity(models.len() + baseline.len());
-    for case in models.iter().chain(baseline) {
+    let mut emissions = Vec::with_capacity(cases.len());
+    for case in &cases {
         let (o, band_power_w) = track_sources(case.noise, params.force_position_m)?;
         match &offsets {
             None => offsets = Some(o),
@@ -262,15 +343,23 @@ pub fn track_pass_by(
         .iter()
         .map(|b| b.centre_hz())
         .collect();
-    if models
-        .iter()
-        .chain(baseline)
-        .any(|c| c.noise.bands != models[0].noise.bands)
-    {
+    if cases.iter().any(|c| c.noise.bands != models[0].noise.bands) {
         return Err(PassByError::invalid(
             "noise bands",
             format!("{} bands", centres.len()),
             "the same bands for every model and baseline",
+        ));
+    }
+    // The far side's case for each case: its own, or its model's baseline.
+    let far_case = |c: usize| match params.far_side {
+        FarSide::Baseline if c < models.len() => models.len() + c,
+        _ => c,
+    };
+    if params.far_side == FarSide::Baseline && baseline.len() != models.len() {
+        return Err(PassByError::invalid(
+            "far side",
+            "\"baseline\"",
+            "a rolling-noise baseline for every model (noise.baseline = true)",
         ));
     }
     let grid = TimeGrid::automatic(
@@ -291,20 +380,174 @@ pub fn track_pass_by(
             step_s,
         )?
     };
-    let passby = pass_by(
-        &offsets,
-        &emissions,
-        &centres,
-        params.speed_m_s,
-        &params.geometry,
+    let near = params.geometry;
+    let far = PassByGeometry {
+        distance_m: positive("far rail distance (m)", params.far_distance_m)?,
+        ..near
+    };
+    let v = params.speed_m_s;
+    let p2 = |offsets: &[f64], e: &[Emission], g: &PassByGeometry, d: Directivity| {
+        a_weighted_p2(offsets, e, &centres, v, g, d, grid)
+    };
+    let (mut track, sources_used) = p2(&offsets, &emissions, &near, Directivity::Omni)?;
+    if params.far_side != FarSide::None {
+        let far_emissions: Vec<Emission> = (0..cases.len())
+            .map(|c| emissions[far_case(c)].clone())
+            .collect();
+        let (far_track, _) = p2(&offsets, &far_emissions, &far, Directivity::Omni)?;
+        add_into(&mut track, &far_track);
+    }
+    let wheel = wheel_emissions(&cases, window, bins)?;
+    let wheel_p2 = match wheel {
+        None => None,
+        Some((radial, axial)) => {
+            let centre = PassByGeometry {
+                height_m: near.height_m - params.wheel_centre_height_m,
+                ..near
+            };
+            let far_centre = PassByGeometry {
+                distance_m: far.distance_m,
+                ..centre
+            };
+            let mut sum = p2(&[0.0], &radial, &centre, Directivity::Omni)?.0;
+            add_into(
+                &mut sum,
+                &p2(&[0.0], &axial, &centre, Directivity::LateralDipole)?.0,
+            );
+            if params.far_side != FarSide::None {
+                let pick = |e: &[Emission]| -> Vec<Emission> {
+                    (0..cases.len()).map(|c| e[far_case(c)].clone()).collect()
+                };
+                add_into(
+                    &mut sum,
+                    &p2(&[0.0], &pick(&radial), &far_centre, Directivity::Omni)?.0,
+                );
+                add_into(
+                    &mut sum,
+                    &p2(
+                        &[0.0],
+                        &pick(&axial),
+                        &far_centre,
+                        Directivity::LateralDipole,
+                    )?
+                    .0,
+                );
+            }
+            Some(sum)
+        }
+    };
+    let level = |p: Vec<f64>| PassByLevels::from_a_weighted_p2(p, grid.step_s);
+    let (wheel, total) = match wheel_p2 {
+        None => (Vec::new(), Vec::new()),
+        Some(w) => {
+            let total = track
+                .iter()
+                .zip(&w)
+                .map(|(t, w)| level(t.iter().zip(w).map(|(a, b)| a + b).collect()))
+                .collect();
+            (w.into_iter().map(level).collect(), total)
+        }
+    };
+    let time_s = grid.times_s();
+    let passby = PassBy {
         grid,
-    )?;
+        wheel_position_m: time_s.iter().map(|t| v * t).collect(),
+        time_s,
+        sources_used,
+        levels: track.into_iter().map(level).collect(),
+    };
     Ok(PassByResults {
         params: *params,
         passby,
+        wheel,
+        total,
         models: models.len(),
         sources: offsets.len(),
     })
+}
+
+/// The radial and axial band powers with a negative share moved to the other family: the
+/// axial/in-plane cross terms are split half to each ([`crate::noise::wheel_power`]), so a
+/// family whose own power is small can come out below zero in a band while the sum, a
+/// positive form, is not; the band's total is kept (a negative sum, round-off, becomes 0).
+fn split_families(radial_w: &[f64], axial_w: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    radial_w
+        .iter()
+        .zip(axial_w)
+        .map(|(&r, &a)| {
+            if r + a <= 0.0 {
+                (0.0, 0.0)
+            } else if a < 0.0 {
+                (r + a, 0.0)
+            } else if r < 0.0 {
+                (0.0, r + a)
+            } else {
+                (r, a)
+            }
+        })
+        .unzip()
+}
+
+/// `acc[e][i] += add[e][i]`.
+fn add_into(acc: &mut [Vec<f64>], add: &[Vec<f64>]) {
+    for (a, b) in acc.iter_mut().zip(add) {
+        for (x, y) in a.iter_mut().zip(b) {
+            *x += y;
+        }
+    }
+}
+
+/// The wheel's radial and axial emissions, one per case.
+type WheelEmissions = (Vec<Emission>, Vec<Emission>);
+
+/// The wheel's radial and axial emissions of each case (one source each), or `None` for the
+/// rigid wheel (no case has a wheel power); every case or none must have one.
+fn wheel_emissions(
+    cases: &[&PassByCase],
+    window: EmissionWindow,
+    bins: usize,
+) -> Result<Option<WheelEmissions>, PassByError> {
+    let with = cases.iter().filter(|c| c.noise.wheel.is_some()).count();
+    if with == 0 {
+        return Ok(None);
+    }
+    if with != cases.len() {
+        return Err(PassByError::invalid(
+            "wheel sound power",
+            format!("{with} of {} cases", cases.len()),
+            "a wheel power for every model and baseline, or for none",
+        ));
+    }
+    let (mut radial, mut axial) = (Vec::new(), Vec::new());
+    for case in cases {
+        let Some(w) = case.noise.wheel.as_ref() else {
+            continue;
+        };
+        if w.bands != case.noise.bands {
+            return Err(PassByError::invalid(
+                "wheel sound power bands",
+                format!("{} bands", w.bands.len()),
+                "the bands of the track's sound power",
+            ));
+        }
+        let envelope = power_envelope(
+            "wheel emission",
+            &w.emission_a_weighted_w,
+            case.sample_rate_hz,
+            window,
+            bins,
+        )?;
+        let (r, a) = split_families(&w.radial_power_w, &w.axial_power_w);
+        radial.push(Emission {
+            band_power_w: vec![r],
+            envelope: envelope.clone(),
+        });
+        axial.push(Emission {
+            band_power_w: vec![a],
+            envelope,
+        });
+    }
+    Ok(Some((radial, axial)))
 }
 
 #[cfg(test)]
@@ -383,5 +626,230 @@ mod tests {
                 .is_none()
         );
         assert!(force_envelope(&vec![3.3e4; 50], 50.0, w, 100).is_err());
+    }
+
+    /// A case of `noise` with a 1 s window of a force pulse at 0.3 s (10 kHz).
+    fn pulse_force() -> Vec<f64> {
+        (0..10_000)
+            .map(|i| {
+                if (2999..3020).contains(&i) {
+                    5e4
+                } else {
+                    3.3e4
+                }
+            })
+            .collect()
+    }
+    const WINDOW: EmissionWindow = EmissionWindow {
+        period_s: 1.0,
+        impact_time_s: 0.3,
+    };
+    fn params(distance_m: f64, far_side: FarSide) -> PassByParams {
+        PassByParams {
+            geometry: PassByGeometry {
+                distance_m,
+                height_m: 1.2,
+                ground: crate::passby::Ground::Reflecting,
+                medium: crate::passby::AcousticMedium {
+                    density_kg_m3: 1.21,
+                    sound_speed_m_s: 343.0,
+                },
+            },
+            train_length_m: 26.0,
+            speed_m_s: 25.0,
+            force_position_m: 1.5,
+            max_step_s: 4e-3,
+            range_factor: 1.0,
+            far_side,
+            far_distance_m: distance_m + 1.5,
+            wheel_centre_height_m: 0.46,
+        }
+    }
+    /// `noise` with a wheel radiating `radial` and `axial` (W per band) and an emission that
+    /// rings: exp(-t / 0.2 s) after the impact, periodic over the window.
+    fn with_wheel(noise: NoiseResults, radial: [f64; 2], axial: [f64; 2]) -> NoiseResults {
+        with_wheel_emission(noise, radial, axial, true)
+    }
+    /// As [`with_wheel`], the emission constant unless `ringing`.
+    fn with_wheel_emission(
+        mut noise: NoiseResults,
+        radial: [f64; 2],
+        axial: [f64; 2],
+        ringing: bool,
+    ) -> NoiseResults {
+        noise.wheel = Some(crate::noise::wheel_power::WheelPower {
+            bands: noise.bands.clone(),
+            axial_power_w: axial.to_vec(),
+            radial_power_w: radial.to_vec(),
+            cross_mode_power_w: vec![0.0; 2],
+            emission_a_weighted_w: (0..10_000)
+                .map(|i| {
+                    if ringing {
+                        (-((i as f64 * 1e-4 - 0.3).rem_euclid(1.0)) / 0.2).exp()
+                    } else {
+                        1.0
+                    }
+                })
+                .collect(),
+        });
+        noise
+    }
+    fn scaled(mut noise: NoiseResults, factor: f64) -> NoiseResults {
+        noise.rail_power_w.iter_mut().for_each(|w| *w *= factor);
+        noise.sleeper_power_w.iter_mut().for_each(|w| *w *= factor);
+        noise
+    }
+    fn run(
+        p: &PassByParams,
+        flat: &NoiseResults,
+        base: &NoiseResults,
+        force: &[f64],
+    ) -> PassByResults {
+        let case = |noise| PassByCase {
+            noise,
+            force_n: force,
+            sample_rate_hz: 10_000.0,
+        };
+        track_pass_by(p, &[case(flat)], &[case(base)], WINDOW).unwrap()
+    }
+
+    #[test]
+    fn the_far_side_far_away_doubles_the_energy_and_the_baseline_lies_between() {
+        // Microphone 500 m from the near rail: the far rail at 501.5 m adds
+        // 10 lg(1 + D^2/D'^2) = 3.010 - 0.013 dB (equal incoherent sources); with the
+        // baseline (10 dB weaker) on the far side the flat's level lies between.
+        // A constant force: the far rail's sound arrives 1.5 m / c0 = 4.4 ms later, which
+        // lowers the F-weighted maximum of a pulsed emission's sum (by up to
+        // 10 lg(2 / (1 + exp(-4.4 ms / tau_F))) = 0.08 dB) but not its exposure.
+        let flat = field();
+        let base = scaled(field(), 0.1);
+        let force = vec![3.3e4; 10_000];
+        let none = run(&params(500.0, FarSide::None), &flat, &base, &force);
+        let same = run(&params(500.0, FarSide::Same), &flat, &base, &force);
+        let baseline = run(&params(500.0, FarSide::Baseline), &flat, &base, &force);
+        let (n, s, b) = (
+            &none.model_levels()[0],
+            &same.model_levels()[0],
+            &baseline.model_levels()[0],
+        );
+        for (what, gain) in [
+            ("SEL", s.sel_db - n.sel_db),
+            ("L_AFmax", s.lafmax_db - n.lafmax_db),
+        ] {
+            assert!((gain - 3.0103).abs() < 0.05, "{what}: +{gain} dB");
+        }
+        assert!(n.sel_db < b.sel_db && b.sel_db < s.sel_db);
+        assert!(n.lafmax_db < b.lafmax_db && b.lafmax_db < s.lafmax_db);
+        // Flat + baseline (0.1 the power): 10 lg(1 + 0.1) = 0.41 dB over the near side alone.
+        assert!((b.sel_db - n.sel_db - 10.0 * 1.1f64.log10()).abs() < 0.05);
+        // The baselines' far side is their own.
+        let (bn, bs) = (&none.baseline_levels()[0], &baseline.baseline_levels()[0]);
+        assert!((bs.sel_db - bn.sel_db - 3.0103).abs() < 0.05);
+        // The pulsed force: the exposure still doubles.
+        let pulse = pulse_force();
+        let none = run(&params(500.0, FarSide::None), &flat, &base, &pulse);
+        let same = run(&params(500.0, FarSide::Same), &flat, &base, &pulse);
+        let gain = same.model_levels()[0].sel_db - none.model_levels()[0].sel_db;
+        assert!((gain - 3.0103).abs() < 0.05, "pulsed SEL: +{gain} dB");
+        let force = pulse;
+        // Without a baseline "baseline" is refused.
+        let case = PassByCase {
+            noise: &flat,
+            force_n: &force,
+            sample_rate_hz: 10_000.0,
+        };
+        assert!(track_pass_by(&params(500.0, FarSide::Baseline), &[case], &[], WINDOW).is_err());
+    }
+
+    #[test]
+    fn the_total_is_the_energetic_sum_of_wheel_and_track_per_sample() {
+        let flat = with_wheel(field(), [1e-4, 3e-3], [1e-5, 2e-4]);
+        let base = with_wheel(scaled(field(), 0.1), [1e-5, 3e-4], [0.0, 2e-5]);
+        let force = pulse_force();
+        for far in [FarSide::None, FarSide::Same, FarSide::Baseline] {
+            let r = run(&params(6.75, far), &flat, &base, &force);
+            assert_eq!((r.wheel.len(), r.total.len()), (2, 2));
+            for c in 0..2 {
+                let (t, w, sum) = (&r.passby.levels[c], &r.wheel[c], &r.total[c]);
+                for i in 0..t.lpaf_db.len() {
+                    let e = 10.0
+                        * (10f64.powf(t.lpaf_db[i] / 10.0) + 10f64.powf(w.lpaf_db[i] / 10.0))
+                            .log10();
+                    assert!((sum.lpaf_db[i] - e).abs() < 1e-9, "{far:?} {c} {i}");
+                }
+                let e = 10.0 * (10f64.powf(t.sel_db / 10.0) + 10f64.powf(w.sel_db / 10.0)).log10();
+                assert!((sum.sel_db - e).abs() < 1e-9);
+            }
+        }
+        // The wheel's SEL against its closed form at constant power: radial omni
+        // W_A rho0 c0 / (2 D V) + axial dipole W_A rho0 c0 3 d^2 / (4 D^3 V), D to the wheel
+        // centre (height 1.2 - 0.46 m); the automatic range (from the track) ends 30 dB
+        // down: within 0.1 dB below. (The 1 s envelope period here is longer than the
+        // 0.27 s the wheel takes to pass D: a ringing emission would weigh the pass unevenly;
+        // a run's period, one revolution, is well below D / V.)
+        let flat = with_wheel_emission(field(), [1e-4, 3e-3], [1e-5, 2e-4], false);
+        let r = run(&params(6.75, FarSide::None), &flat, &base, &force);
+        let a = |f: f64| 10f64.powf(crate::signal::weighting::a_weighting_db(f) / 10.0);
+        let (fa, fb) = (flat.bands[0].centre_hz(), flat.bands[1].centre_hz());
+        let radial = 1e-4 * a(fa) + 3e-3 * a(fb);
+        let axial = 1e-5 * a(fa) + 2e-4 * a(fb);
+        let (d, z) = (6.75f64, 0.74f64);
+        let big_d = (d * d + z * z).sqrt();
+        let rho_c = 1.21 * 343.0;
+        let exposure = rho_c * radial / (2.0 * big_d * 25.0)
+            + rho_c * axial * 3.0 * d * d / (4.0 * big_d.powi(3) * 25.0);
+        let expected = 10.0 * (exposure / 4e-10).log10();
+        let got = r.wheel[0].sel_db;
+        assert!(
+            got - expected < 0.001 && got - expected > -0.1,
+            "{got} vs {expected}"
+        );
+    }
+
+    #[test]
+    fn without_a_wheel_power_the_track_alone_is_the_old_pass_by() {
+        // The rigid wheel: no wheel source, no total, and with far_side "none" exactly the
+        // pass-by of the track's sources alone (synthesis::pass_by on the same grid).
+        let (flat, base) = (field(), scaled(field(), 0.1));
+        let force = pulse_force();
+        let p = params(6.75, FarSide::None);
+        let r = run(&p, &flat, &base, &force);
+        assert!(r.wheel.is_empty() && r.total.is_empty());
+        assert!(r.model_total_levels().is_empty() && r.baseline_wheel_levels().is_empty());
+        let bins = 250;
+        let emissions: Vec<Emission> = [&flat, &base]
+            .iter()
+            .map(|n| Emission {
+                band_power_w: track_sources(n, 1.5).unwrap().1,
+                envelope: force_envelope(&force, 10_000.0, WINDOW, bins).unwrap(),
+            })
+            .collect();
+        let (offsets, _) = track_sources(&flat, 1.5).unwrap();
+        let centres: Vec<f64> = flat.bands.iter().map(|b| b.centre_hz()).collect();
+        let old = super::super::synthesis::pass_by(
+            &offsets,
+            &emissions,
+            &centres,
+            25.0,
+            &p.geometry,
+            r.passby.grid,
+        )
+        .unwrap();
+        assert_eq!(old, r.passby);
+        // A wheel power in one case only is refused.
+        let wheel = with_wheel(field(), [1e-4, 1e-4], [1e-5, 1e-5]);
+        let case = |noise| PassByCase {
+            noise,
+            force_n: &force,
+            sample_rate_hz: 10_000.0,
+        };
+        assert!(track_pass_by(&p, &[case(&wheel)], &[case(&base)], WINDOW).is_err());
+    }
+
+    #[test]
+    fn a_negative_family_share_goes_to_the_other_family() {
+        let (r, a) = split_families(&[1.0, -0.1, 2.0, -1.0], &[-0.2, 0.5, 1.0, 0.5]);
+        assert_eq!(r, vec![0.8, 0.0, 2.0, 0.0]);
+        assert_eq!(a, vec![0.0, 0.4, 1.0, 0.0]);
     }
 }
