@@ -47,13 +47,23 @@ const MODEL_FIGURES: &[&str] = &[
     "noise/baseline_total_lwa_db",
     "noise/delta_track_lwa_db",
     "noise/delta_total_lwa_db",
-    // Pass-by at the receiver, dB re 20 uPa: L_AFmax, SEL, their baseline and Delta L.
+    // Pass-by at the receiver, dB re 20 uPa: the track's L_AFmax, SEL, their baseline and
+    // Delta L.
     "noise/passby/lafmax_db",
     "noise/passby/sel_db",
     "noise/passby/baseline_lafmax_db",
     "noise/passby/baseline_sel_db",
     "noise/passby/delta_lafmax_db",
     "noise/passby/delta_sel_db",
+    // The same for the wheel and for wheel + track (both rails and wheels, far_side).
+    "noise/passby/wheel_lafmax_db",
+    "noise/passby/wheel_sel_db",
+    "noise/passby/total_lafmax_db",
+    "noise/passby/total_sel_db",
+    "noise/passby/baseline_total_lafmax_db",
+    "noise/passby/baseline_total_sel_db",
+    "noise/passby/delta_total_lafmax_db",
+    "noise/passby/delta_total_sel_db",
 ];
 
 /// The summary.json of a run of `scenario` through the library.
