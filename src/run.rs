@@ -36,6 +36,7 @@ use crate::simulation::{ContactModel, Prepared, SimulationError, StageTimings, b
 use crate::track::{CacheStatus, ModalCache};
 use crate::wheel::radiation::{RadiationCacheStatus, WheelRadiation};
 use crate::wheel::{WheelCacheStatus, WheelMode};
+use rayon::prelude::*;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
@@ -588,16 +589,25 @@ impl Prepared {
         let t_noise = Instant::now();
         let radiation = sim.radiation.as_ref().map(|(r, _)| r);
         let analysis = Analysis::new(self, &window, &signal, stage, radiation);
-        let analyse_all = |histories: Vec<History>| {
-            options
-                .models
-                .iter()
-                .zip(histories)
-                .map(|(&model, history)| analysis.model(model, history))
-                .collect::<Result<Vec<_>, RunError>>()
-        };
-        let models = analyse_all(sim.histories)?;
-        let baseline = analyse_all(sim.baseline_histories)?;
+        // The analyses of the models and of their baselines are independent: all of them in
+        // parallel (each one's arithmetic is serial, so the results do not depend on the
+        // thread count), the first error in model order reported.
+        let n_models = sim.histories.len();
+        let mut analysed: Vec<Result<ModelResults, RunError>> = options
+            .models
+            .iter()
+            .zip(sim.histories)
+            .chain(options.models.iter().zip(sim.baseline_histories))
+            .collect::<Vec<_>>()
+            .into_par_iter()
+            .map(|(&model, history)| analysis.model(model, history))
+            .collect();
+        let baseline = analysed
+            .split_off(n_models)
+            .into_iter()
+            .collect::<Result<Vec<_>, RunError>>();
+        let models = analysed.into_iter().collect::<Result<Vec<_>, RunError>>()?;
+        let baseline = baseline?;
         let roughness = self.roughness_info(stage, models.first(), &window)?;
         if stage.is_some() {
             timings.noise_s = sim.noise_stage_s + sim.radiation_s + t_noise.elapsed().as_secs_f64();
