@@ -508,6 +508,9 @@ impl NonHertzSolver {
     }
 
     /// Solve for `load` on this lattice, the first region fitted to the approach `estimate_m`.
+    /// Each round fits the interpenetration region ([`Self::round_region`]), solves on it
+    /// ([`Self::solve_on_region`]) and, while the loaded set reaches the region's boundary or
+    /// the boundary interpenetrates at the solved approach, enlarges it and solves again.
     fn solve_lattice(
         &mut self,
         h: &dyn ProfileDifference,
@@ -517,108 +520,20 @@ impl NonHertzSolver {
         let warm = self.warm.take();
         let mut estimate = estimate_m;
         let mut start = warm.as_ref().map(|w| w.region);
-        let mut pressure_prev = warm;
-        let mut iterations = 0;
-        let mut earlier = None;
-        let mut first_solve = true;
+        let mut attempt = Attempt {
+            pressure_prev: warm,
+            first_solve: true,
+            earlier: None,
+            iterations: 0,
+        };
         for _ in 0..MAX_ROUNDS {
-            let region = match self.fit_box(h, start, estimate)? {
-                Some(b) => b,
-                None => {
-                    if let Load::Approach(d)
-                    | Load::Compliant {
-                        free_approach_m: d, ..
-                    } = load
-                    {
-                        // Nothing in the warm box, or at an estimate below the free approach:
-                        // look again from scratch at the largest possible approach.
-                        if start.is_none() && estimate >= d {
-                            return Ok(self.no_contact(load, d));
-                        }
-                        match self.fit_box(h, None, d)? {
-                            Some(b) => b,
-                            None => return Ok(self.no_contact(load, d)),
-                        }
-                    } else if let Load::Force(_) = load {
-                        // Force: the estimate is below min h; take a box at the minimum.
-                        let (bx, h_min) = self.minimum_box(h)?;
-                        match self.fit_box(h, Some(bx), h_min + 1e-15)? {
-                            Some(b) => b,
-                            None => {
-                                self.sample(h, &bx)?;
-                                bx
-                            }
-                        }
-                    } else {
-                        return Ok(self.no_contact(load, estimate));
-                    }
-                }
+            let region = match self.round_region(h, load, start, estimate)? {
+                RoundRegion::Box(b) => b,
+                RoundRegion::NoContact(solution) => return Ok(solution),
             };
             // fit_box leaves h sampled on the region.
             std::mem::swap(&mut self.h, &mut self.h_region);
-            let mut pca = match (&pressure_prev, self.kind) {
-                (Some(w), SolverKind::Cg) => solve_box(&region, w),
-                _ => region,
-            };
-            let mut state = loop {
-                self.h.resize(pca.elements(), 0.0);
-                map_pressure(&region, &self.h_region, &pca, &mut self.h);
-                let mut pressure = vec![0.0; pca.elements()];
-                if let Some(w) = &pressure_prev {
-                    w.start_pressure(
-                        &pca,
-                        &self.h,
-                        first_solve,
-                        &mut pressure,
-                        &mut earlier,
-                        &mut self.workspace,
-                    );
-                }
-                first_solve = false;
-                let outcome = match self.solve_grid(&pca, load, &mut pressure) {
-                    Ok(outcome) => outcome,
-                    // The loaded box of the previous solve may hold no contact at all (the
-                    // load jumped to another part of the region): solve on the region.
-                    Err(_) if pca != region => {
-                        pca = region;
-                        continue;
-                    }
-                    Err(e) => return Err(e),
-                };
-                iterations += outcome.iterations;
-                let state = WarmState {
-                    pca,
-                    region,
-                    pressure,
-                    approach_m: outcome.approach_m,
-                    h: self.h.clone(),
-                    displacement: (self.kind == SolverKind::Cg)
-                        .then(|| self.workspace.displacement_m().to_vec()),
-                    // Set once the step's final state is known (below).
-                    earlier: None,
-                };
-                if pca != region {
-                    // A solve on a box smaller than the region is exact only if its pressure
-                    // vanishes on the box's boundary and no element of the region outside it
-                    // has a negative gap (checked with one FFT product on the region).
-                    let wanted = if boundary_any(&pca, |k| state.pressure[k] > 0.0) {
-                        Some(grow_all(&pca))
-                    } else {
-                        self.outside_violations(&region, &state)?
-                    };
-                    if let Some(b) = wanted {
-                        let next = fit_inside(round_box(b), &region);
-                        pca = if contains(&next, &pca) && next != pca {
-                            next
-                        } else {
-                            region
-                        };
-                        pressure_prev = Some(state);
-                        continue;
-                    }
-                }
-                break state;
-            };
+            let mut state = self.solve_on_region(region, load, &mut attempt)?;
             let approach_m = state.approach_m;
             // The solve box lies in the region: the region's boundary is loaded where the
             // loaded elements' bounding box reaches it.
@@ -635,17 +550,137 @@ impl NonHertzSolver {
                     }
                 };
                 start = Some(grow_all(&region));
-                pressure_prev = Some(state);
+                attempt.pressure_prev = Some(state);
                 continue;
             }
-            state.earlier = earlier;
-            let solution = self.summarise(&state, iterations);
+            state.earlier = attempt.earlier.take();
+            let solution = self.summarise(&state, attempt.iterations);
             self.warm = Some(state);
             return Ok(solution);
         }
         Err(ContactError::Numerical(format!(
             "potential contact area still growing after {MAX_ROUNDS} enlargements"
         )))
+    }
+
+    /// The interpenetration region of one round: fitted to `estimate` from `start` (the warm
+    /// region or its enlargement). When nothing interpenetrates there: for an approach, a
+    /// fresh scan at the largest possible approach, else no contact; for a force (the
+    /// estimate below min h), a box at the minimum of h.
+    fn round_region(
+        &mut self,
+        h: &dyn ProfileDifference,
+        load: Load,
+        start: Option<LatticeBox>,
+        estimate: f64,
+    ) -> Result<RoundRegion, ContactError> {
+        if let Some(b) = self.fit_box(h, start, estimate)? {
+            return Ok(RoundRegion::Box(b));
+        }
+        match load {
+            Load::Approach(d)
+            | Load::Compliant {
+                free_approach_m: d, ..
+            } => {
+                // Nothing in the warm box, or at an estimate below the free approach:
+                // look again from scratch at the largest possible approach.
+                if start.is_none() && estimate >= d {
+                    return Ok(RoundRegion::NoContact(self.no_contact(load, d)));
+                }
+                Ok(match self.fit_box(h, None, d)? {
+                    Some(b) => RoundRegion::Box(b),
+                    None => RoundRegion::NoContact(self.no_contact(load, d)),
+                })
+            }
+            Load::Force(_) => {
+                // Force: the estimate is below min h; take a box at the minimum.
+                let (bx, h_min) = self.minimum_box(h)?;
+                Ok(RoundRegion::Box(
+                    match self.fit_box(h, Some(bx), h_min + 1e-15)? {
+                        Some(b) => b,
+                        None => {
+                            self.sample(h, &bx)?;
+                            bx
+                        }
+                    },
+                ))
+            }
+        }
+    }
+
+    /// Solve on `region` (h sampled on it in `self.h_region`): on the warm box inside it
+    /// first (CG), accepted only if its pressure vanishes on the box's boundary and no
+    /// element of the region outside it interpenetrates; otherwise on a larger box, up to
+    /// the region itself.
+    fn solve_on_region(
+        &mut self,
+        region: LatticeBox,
+        load: Load,
+        attempt: &mut Attempt,
+    ) -> Result<WarmState, ContactError> {
+        let mut pca = match (&attempt.pressure_prev, self.kind) {
+            (Some(w), SolverKind::Cg) => solve_box(&region, w),
+            _ => region,
+        };
+        loop {
+            self.h.resize(pca.elements(), 0.0);
+            map_pressure(&region, &self.h_region, &pca, &mut self.h);
+            let mut pressure = vec![0.0; pca.elements()];
+            if let Some(w) = &attempt.pressure_prev {
+                w.start_pressure(
+                    &pca,
+                    &self.h,
+                    attempt.first_solve,
+                    &mut pressure,
+                    &mut attempt.earlier,
+                    &mut self.workspace,
+                );
+            }
+            attempt.first_solve = false;
+            let outcome = match self.solve_grid(&pca, load, &mut pressure) {
+                Ok(outcome) => outcome,
+                // The loaded box of the previous solve may hold no contact at all (the
+                // load jumped to another part of the region): solve on the region.
+                Err(_) if pca != region => {
+                    pca = region;
+                    continue;
+                }
+                Err(e) => return Err(e),
+            };
+            attempt.iterations += outcome.iterations;
+            let state = WarmState {
+                pca,
+                region,
+                pressure,
+                approach_m: outcome.approach_m,
+                h: self.h.clone(),
+                displacement: (self.kind == SolverKind::Cg)
+                    .then(|| self.workspace.displacement_m().to_vec()),
+                // Set once the step's final state is known (solve_lattice).
+                earlier: None,
+            };
+            if pca != region {
+                // A solve on a box smaller than the region is exact only if its pressure
+                // vanishes on the box's boundary and no element of the region outside it
+                // has a negative gap (checked with one FFT product on the region).
+                let wanted = if boundary_any(&pca, |k| state.pressure[k] > 0.0) {
+                    Some(grow_all(&pca))
+                } else {
+                    self.outside_violations(&region, &state)?
+                };
+                if let Some(b) = wanted {
+                    let next = fit_inside(round_box(b), &region);
+                    pca = if contains(&next, &pca) && next != pca {
+                        next
+                    } else {
+                        region
+                    };
+                    attempt.pressure_prev = Some(state);
+                    continue;
+                }
+            }
+            return Ok(state);
+        }
     }
 
     /// The bounding box (plus the margin) of the elements of the region outside the solved
@@ -784,4 +819,21 @@ impl NonHertzSolver {
             }),
         }
     }
+}
+
+/// The state one solve of [`NonHertzSolver::solve_lattice`] carries across its rounds: the
+/// latest pressure (the warm start of the next solve), whether the first solve is still to
+/// come, the previous time step's solution for extrapolation, and the iteration count.
+struct Attempt {
+    pressure_prev: Option<WarmState>,
+    first_solve: bool,
+    earlier: Option<warm::EarlierSolution>,
+    iterations: usize,
+}
+
+/// The region of one round of [`NonHertzSolver::solve_lattice`], or the solution when there
+/// is no contact.
+enum RoundRegion {
+    Box(LatticeBox),
+    NoContact(ContactSolution),
 }
