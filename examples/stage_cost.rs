@@ -7,7 +7,9 @@
 //!
 //! STAGE is one of `prepare` (fill CACHE_DIR with the modal bases and the wheel's radiation:
 //! run this first, outside the measurement), `track-basis` (assembly and cold modal basis of the track),
-//! `wheel-basis` (cold modal basis of the flexible wheel), `hertz` (one Hertz time loop on
+//! `wheel-basis` (cold modal basis of the flexible wheel), `wheel-radiation` (the BEM
+//! radiation of the cached wheel basis's modes at the noise bands' solve frequencies),
+//! `hertz` (one Hertz time loop on
 //! the cached bases), `noise-stage` (the field track's forced response) or `passby` (the
 //! pass-by of a whole run's results). Only the stage itself runs inside
 //! [`measured_stage`], on one rayon thread (`RAYON_NUM_THREADS=1` is set by the test), so
@@ -16,7 +18,7 @@
 //! a stage needs (scenario, cached bases, a whole run before the pass-by) is not counted.
 
 use anyhow::{Context, Result, anyhow, bail};
-use railimpact::run::{noise_spec, passby_params};
+use railimpact::run::{noise_params, noise_spec, passby_params};
 use railimpact::simulation::{ContactModel, Prepared, TrackStage, WheelStage};
 use railimpact::{ModalCache, RunOptions, Scenario};
 use std::hint::black_box;
@@ -37,6 +39,13 @@ fn measured_stage(
         ("wheel-basis", _) => {
             black_box(WheelStage::new(scenario, &ModalCache::Off)?);
         }
+        ("wheel-radiation", Before::Wheel(w)) => {
+            black_box(railimpact::noise::wheel_power::wheel_radiation(
+                w.basis(),
+                &noise_params(scenario),
+                None,
+            )?);
+        }
         ("hertz", Before::Prepared(p)) => {
             black_box(p.simulate(&[ContactModel::Hertz], &|_, _| {})?);
         }
@@ -53,8 +62,8 @@ fn measured_stage(
             hertz_run(scenario, cache)?;
         }
         _ => bail!(
-            "unknown stage {name:?}: expected prepare, track-basis, wheel-basis, hertz, \
-             noise-stage or passby"
+            "unknown stage {name:?}: expected prepare, track-basis, wheel-basis, \
+             wheel-radiation, hertz, noise-stage or passby"
         ),
     }
     Ok(())
@@ -75,6 +84,7 @@ fn hertz_run(scenario: &Scenario, cache: &ModalCache) -> Result<railimpact::Resu
 enum Before {
     Nothing,
     Prepared(Box<Prepared>),
+    Wheel(Box<WheelStage>),
     Results(Box<railimpact::Results>),
 }
 
@@ -94,6 +104,10 @@ fn main() -> Result<()> {
     };
     let before = match name.as_str() {
         "hertz" => Before::Prepared(Box::new(Prepared::new(scenario.clone(), &cache)?)),
+        "wheel-radiation" => Before::Wheel(Box::new(
+            WheelStage::new(&scenario, &cache)?
+                .ok_or_else(|| anyhow!("the scenario's wheel is rigid: no radiation"))?,
+        )),
         "passby" => Before::Results(Box::new(hertz_run(&scenario, &cache)?)),
         _ => Before::Nothing,
     };

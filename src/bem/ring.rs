@@ -116,6 +116,8 @@ pub(crate) struct RingAcc {
     fg_im: Vec<f64>,
     fh_re: Vec<f64>,
     fh_im: Vec<f64>,
+    /// The static double layer's values at the samples (weights included).
+    fh0: Vec<f64>,
     /// The rules built so far (lookup only: the order of insertion does not matter).
     rules: HashMap<RuleKey, ThetaRule>,
 }
@@ -133,6 +135,7 @@ impl RingAcc {
             fg_im: Vec::new(),
             fh_re: Vec::new(),
             fh_im: Vec::new(),
+            fh0: Vec::new(),
             rules: HashMap::new(),
         }
     }
@@ -211,7 +214,31 @@ pub(crate) struct Pair {
 }
 
 /// Compute the ring kernels of `pair` at wavenumber `k` into `acc` (overwritten).
+///
+/// On an x86-64 CPU with AVX2 the same code runs compiled for it (four lanes instead of
+/// SSE2's two in the sampling and projection loops). Rust never fuses a multiply and an add,
+/// so every lane performs the same IEEE operations in the same order as the SSE2 build: the
+/// kernels are bit-identical either way (unit test).
 pub(crate) fn ring_kernels(pair: Pair, k: f64, acc: &mut RingAcc) {
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU supports AVX2 (checked just above).
+        unsafe { ring_kernels_avx2(pair, k, acc) };
+        return;
+    }
+    ring_kernels_portable(pair, k, acc);
+}
+
+/// [`ring_kernels`] compiled for AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn ring_kernels_avx2(pair: Pair, k: f64, acc: &mut RingAcc) {
+    ring_kernels_portable(pair, k, acc);
+}
+
+/// [`ring_kernels`] for the build's baseline instruction set.
+#[inline(always)]
+fn ring_kernels_portable(pair: Pair, k: f64, acc: &mut RingAcc) {
     let [r0, z0] = pair.x;
     let [r, z] = pair.y;
     let n_max = acc.g_re.len() - 1;
@@ -252,32 +279,35 @@ pub(crate) fn ring_kernels(pair: Pair, k: f64, acc: &mut RingAcc) {
         &mut acc.fg_im,
         &mut acc.fh_re,
         &mut acc.fh_im,
+        &mut acc.fh0,
     ] {
         v.resize(m, 0.0);
     }
     let (fgr, fgi) = (&mut acc.fg_re[..m], &mut acc.fg_im[..m]);
     let (fhr, fhi) = (&mut acc.fh_re[..m], &mut acc.fh_im[..m]);
-    let mut h0 = 0.0;
+    let fh0 = &mut acc.fh0[..m];
+    let (w, s2) = (&rule.w[..m], &rule.s2[..m]);
+    // No reduction in this loop (h0 is summed below), so it vectorises.
     for j in 0..m {
-        let s2 = rule.s2[j];
+        let s2 = s2[j];
         let r2 = c.d2 + c.four_rr0 * s2;
         let rr = r2.sqrt();
         let inv_r = 1.0 / rr;
         let dot = c.dot_m + c.two_nr_r0 * s2;
         let kr = c.k * rr;
         let (sin_kr, cos_kr) = sin_cos(kr);
-        let ww = rule.w[j] * c.scale;
+        let ww = w[j] * c.scale;
         // G = e^{-ikR}/R.
         fgr[j] = ww * cos_kr * inv_r;
         fgi[j] = -ww * sin_kr * inv_r;
         // dG/dn = -(1 + ikR) e^{-ikR} dot / R^3; (1 + ikR)(cos - i sin) = (cos + kR sin)
         // + i (kR cos - sin).
         let f = -ww * dot * inv_r * inv_r * inv_r;
-        h0 += f;
+        fh0[j] = f;
         fhr[j] = f * (cos_kr + kr * sin_kr);
         fhi[j] = f * (kr * cos_kr - sin_kr);
     }
-    acc.h0 = h0;
+    acc.h0 = fh0.iter().fold(0.0, |sum, &f| sum + f);
     // cos(n theta) projections: one pass over the samples per two harmonics.
     let mut store = |n: usize, sums: [f64; 4]| {
         acc.g_re[n] = sums[0];
@@ -309,17 +339,19 @@ struct Ctx {
 
 /// sin and cos of x >= 0 (x up to ~1e5): reduction by the nearest multiple of pi/2 in two
 /// parts (Cody & Waite), then the Taylor series of sin and cos to degree 15 and 16 on
-/// [−pi/4, pi/4] (truncation < 1e-17) and the quadrant's swap of signs. About three times
-/// faster than the C library's and within a few 1e-16 x of it (unit test), which the
-/// kernels need no better.
+/// [−pi/4, pi/4] (truncation < 1e-17) and the quadrant's swap and signs, as selections and
+/// multiplications by ±1 (exact), without branches, so that a loop calling it vectorises.
+/// About three times faster than the C library's and within a few 1e-16 x of it (unit
+/// test), which the kernels need no better.
 #[inline(always)]
 pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
     // pi/2 = PIO2_HI + PIO2_LO, PIO2_HI the double nearest to it.
     const PIO2_HI: f64 = std::f64::consts::FRAC_PI_2;
     const PIO2_LO: f64 = 6.123_233_995_736_766e-17;
-    // Nearest integer by truncation of x 2/pi + 1/2 (x >= 0; a cast, not a library call).
-    let qi = (x * std::f64::consts::FRAC_2_PI + 0.5) as i64;
-    let q = qi as f64;
+    // Nearest integer by truncation of x 2/pi + 1/2 (x >= 0; a cast, not a library call;
+    // i32 holds it for x < 3e9).
+    let qi = (x * std::f64::consts::FRAC_2_PI + 0.5) as i32;
+    let q = f64::from(qi);
     let r = (x - q * PIO2_HI) - q * PIO2_LO;
     let r2 = r * r;
     // sin r = r (1 - r^2/3! + r^4/5! - ...), cos r = 1 - r^2/2! + ...
@@ -341,26 +373,32 @@ pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
                             + r2 * (1.0 / 479_001_600.0
                                 + r2 * (-1.0 / 87_178_291_200.0
                                     + r2 * (1.0 / 20_922_789_888_000.0))))))));
-    match qi & 3 {
-        0 => (s, c),
-        1 => (c, -s),
-        2 => (-s, -c),
-        _ => (-c, s),
-    }
+    // Quadrant q mod 4: (sin, cos) = (s, c), (c, −s), (−s, −c), (−c, s).
+    let odd = qi & 1 != 0;
+    let (a, b) = if odd { (c, s) } else { (s, c) };
+    let sign_sin = if qi & 2 != 0 { -1.0 } else { 1.0 };
+    let sign_cos = if (qi + 1) & 2 != 0 { -1.0 } else { 1.0 };
+    (sign_sin * a, sign_cos * b)
 }
 
-/// The four sums sum_j f_j c_j (two interleaved partial sums each, fixed order: the result
-/// does not depend on the thread count).
-#[inline]
-// Indexed on purpose: two interleaved lanes the compiler turns into vector operations.
+/// Interleaved partial sums per projection: four, one AVX2 register per sum (two SSE2
+/// registers in the baseline build, the same operations in the same order).
+const LANES: usize = 4;
+
+/// The four sums sum_j f_j c_j, each as [`LANES`] interleaved partial sums over the samples
+/// (j = LANES i + l into lane l), added in lane order and then the remainder: a fixed
+/// order, so the result depends neither on the thread count nor on the instruction set.
+#[inline(always)]
+// Indexed on purpose: interleaved lanes the compiler turns into vector operations.
 #[allow(clippy::needless_range_loop)]
 fn project(fgr: &[f64], fgi: &[f64], fhr: &[f64], fhi: &[f64], c: &[f64]) -> [f64; 4] {
-    let mut s = [[0.0f64; 2]; 4];
+    let mut s = [[0.0f64; LANES]; 4];
     let m = c.len();
-    let pairs = m / 2;
-    for j in 0..pairs {
-        for l in 0..2 {
-            let i = 2 * j + l;
+    let (fgr, fgi, fhr, fhi) = (&fgr[..m], &fgi[..m], &fhr[..m], &fhi[..m]);
+    let blocks = m / LANES;
+    for j in 0..blocks {
+        for l in 0..LANES {
+            let i = LANES * j + l;
             let cj = c[i];
             s[0][l] += fgr[i] * cj;
             s[1][l] += fgi[i] * cj;
@@ -368,14 +406,8 @@ fn project(fgr: &[f64], fgi: &[f64], fhr: &[f64], fhi: &[f64], c: &[f64]) -> [f6
             s[3][l] += fhi[i] * cj;
         }
     }
-    let mut out = [
-        s[0][0] + s[0][1],
-        s[1][0] + s[1][1],
-        s[2][0] + s[2][1],
-        s[3][0] + s[3][1],
-    ];
-    if m % 2 == 1 {
-        let i = m - 1;
+    let mut out = s.map(lane_sum);
+    for i in blocks * LANES..m {
         out[0] += fgr[i] * c[i];
         out[1] += fgi[i] * c[i];
         out[2] += fhr[i] * c[i];
@@ -384,11 +416,17 @@ fn project(fgr: &[f64], fgi: &[f64], fhr: &[f64], fhi: &[f64], c: &[f64]) -> [f6
     out
 }
 
+/// The partial sums of one projection added in lane order.
+#[inline(always)]
+fn lane_sum(lanes: [f64; LANES]) -> f64 {
+    lanes.iter().fold(0.0, |sum, &x| sum + x)
+}
+
 /// [`project`] for two cos rows `c` and `e` in one pass over the samples (the kernel
 /// values loaded once for both); each row's sums are formed in the same order as by
 /// [`project`], so the results are identical.
-#[inline]
-// Indexed on purpose: two interleaved lanes the compiler turns into vector operations.
+#[inline(always)]
+// Indexed on purpose: interleaved lanes the compiler turns into vector operations.
 #[allow(clippy::needless_range_loop)]
 fn project_two(
     fgr: &[f64],
@@ -398,13 +436,14 @@ fn project_two(
     c: &[f64],
     e: &[f64],
 ) -> [[f64; 4]; 2] {
-    let mut s = [[0.0f64; 2]; 4];
-    let mut t = [[0.0f64; 2]; 4];
+    let mut s = [[0.0f64; LANES]; 4];
+    let mut t = [[0.0f64; LANES]; 4];
     let m = c.len();
-    let pairs = m / 2;
-    for j in 0..pairs {
-        for l in 0..2 {
-            let i = 2 * j + l;
+    let (fgr, fgi, fhr, fhi, e) = (&fgr[..m], &fgi[..m], &fhr[..m], &fhi[..m], &e[..m]);
+    let blocks = m / LANES;
+    for j in 0..blocks {
+        for l in 0..LANES {
+            let i = LANES * j + l;
             let (cj, ej) = (c[i], e[i]);
             let f = [fgr[i], fgi[i], fhr[i], fhi[i]];
             for q in 0..4 {
@@ -413,13 +452,8 @@ fn project_two(
             }
         }
     }
-    let mut out = [[0.0; 4]; 2];
-    for q in 0..4 {
-        out[0][q] = s[q][0] + s[q][1];
-        out[1][q] = t[q][0] + t[q][1];
-    }
-    if m % 2 == 1 {
-        let i = m - 1;
+    let mut out = [s.map(lane_sum), t.map(lane_sum)];
+    for i in blocks * LANES..m {
         let f = [fgr[i], fgi[i], fhr[i], fhi[i]];
         for q in 0..4 {
             out[0][q] += f[q] * c[i];
@@ -484,6 +518,38 @@ mod tests {
             worst = worst.max((s - s0).abs().max((c - c0).abs()) / x.max(1.0));
         }
         assert!(worst < 1e-15, "{worst:e}");
+    }
+
+    #[test]
+    fn dispatched_kernels_are_bit_identical_to_the_portable_build() {
+        // On a CPU with AVX2 `ring_kernels` runs the AVX2 build; it must give the same bits
+        // as the baseline build for far, near, singular and on-axis pairs, both rules and
+        // low to high wavenumbers (without AVX2 both calls run the same code).
+        let n_max = 15;
+        let (mut a, mut b) = (RingAcc::new(n_max), RingAcc::new(n_max));
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        for k in [0.5, 18.0, 60.0, 183.0] {
+            for (x, y, ny) in [
+                ([0.3, 0.0], [0.45, 0.2], [0.6, 0.8]),
+                ([0.3, 0.0], [0.3001, 0.0002], [0.6, 0.8]),
+                ([0.0, 0.0], [0.2, 0.1], [0.6, 0.8]),
+                ([0.3, 0.0125], [0.32, -0.0125], [0.0, -1.0]),
+                ([0.44, 0.06], [0.46, 0.0], [1.0, 0.0]),
+            ] {
+                let pair = Pair { x, y, ny };
+                ring_kernels(pair, k, &mut a);
+                ring_kernels_portable(pair, k, &mut b);
+                for (u, v) in [
+                    (&a.g_re, &b.g_re),
+                    (&a.g_im, &b.g_im),
+                    (&a.h_re, &b.h_re),
+                    (&a.h_im, &b.h_im),
+                ] {
+                    assert_eq!(bits(u), bits(v), "k={k} {x:?} {y:?}");
+                }
+                assert_eq!(a.h0.to_bits(), b.h0.to_bits(), "k={k} {x:?} {y:?}");
+            }
+        }
     }
 
     #[test]

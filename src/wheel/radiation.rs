@@ -30,12 +30,13 @@ use super::modal::WheelModalBasis;
 use crate::bem::{Air, BemOptions, Generator, HarmonicLoad, NormalVelocity, RadiationSolver};
 use crate::cache_bytes::{Header, Reader, Writer};
 use faer::c64;
+use rayon::prelude::*;
 use sha2::{Digest, Sha256};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// Version of the cache layout and of the computation; bump on any change.
-pub const RADIATION_FORMAT_VERSION: u32 = 1;
+pub const RADIATION_FORMAT_VERSION: u32 = 2;
 const MAGIC: &[u8; 8] = b"RIWHRAD\0";
 
 /// The power matrices of the modes of one circumferential order.
@@ -138,21 +139,33 @@ impl WheelRadiation {
                 mean_square_velocity: Vec::with_capacity(frequencies_hz.len()),
             })
             .collect();
-        for &f in frequencies_hz {
-            let r = solver
-                .solve(f, &loads)
-                .map_err(|e| WheelError::Radiation(format!("BEM at {f} Hz: {e}")))?;
-            for (o, h) in orders.iter_mut().zip(&r.harmonics) {
-                let m = o.modes.len();
-                let mut w = Vec::with_capacity(m * m);
-                for i in 0..m {
-                    for j in 0..m {
-                        w.push(h.power_w[(i, j)]);
-                    }
-                }
+        // The frequencies in parallel (each solve is itself parallel over rows and orders):
+        // no serial stretch between frequencies, and each solve's arithmetic does not depend
+        // on the thread it runs on. Per frequency, per order: W_ij row-major and <|v_n|^2>.
+        type OrderPowers = (Vec<c64>, Vec<f64>);
+        let solved: Vec<Vec<OrderPowers>> = frequencies_hz
+            .par_iter()
+            .map(|&f| {
+                let r = solver
+                    .solve(f, &loads)
+                    .map_err(|e| WheelError::Radiation(format!("BEM at {f} Hz: {e}")))?;
+                Ok(r.harmonics
+                    .into_iter()
+                    .map(|h| {
+                        let m = h.power_w.nrows();
+                        let w = (0..m)
+                            .flat_map(|i| (0..m).map(move |j| (i, j)))
+                            .map(|(i, j)| h.power_w[(i, j)])
+                            .collect();
+                        (w, h.mean_square_velocity_m2_s2)
+                    })
+                    .collect())
+            })
+            .collect::<Result<_, WheelError>>()?;
+        for per_order in solved {
+            for (o, (w, msv)) in orders.iter_mut().zip(per_order) {
                 o.power_w.push(w);
-                o.mean_square_velocity
-                    .push(h.mean_square_velocity_m2_s2.clone());
+                o.mean_square_velocity.push(msv);
             }
         }
         Ok(Self {
