@@ -314,47 +314,7 @@ pub fn track_pass_by(
     let bins = (window.period_s / params.max_step_s).ceil().max(1.0) as usize;
     let step_s = window.period_s / bins as f64;
     let cases: Vec<&PassByCase> = models.iter().chain(baseline).collect();
-    let mut offsets: Option<Vec<f64>> = None;
-    let mut emissions = Vec::with_capacity(cases.len());
-    for case in &cases {
-        let (o, band_power_w) = track_sources(case.noise, params.force_position_m)?;
-        match &offsets {
-            None => offsets = Some(o),
-            Some(first) if *first != o => {
-                return Err(PassByError::invalid(
-                    "source positions",
-                    format!("{} sources", o.len()),
-                    "the same field positions for every model and baseline",
-                ));
-            }
-            Some(_) => {}
-        }
-        emissions.push(Emission {
-            band_power_w,
-            envelope: force_envelope(case.force_n, case.sample_rate_hz, window, bins)?,
-        });
-    }
-    let offsets = offsets.ok_or_else(|| {
-        PassByError::invalid("pass-by cases", 0, "at least one model with a noise field")
-    })?;
-    let centres: Vec<f64> = models[0]
-        .noise
-        .bands
-        .iter()
-        .map(|b| b.centre_hz())
-        .collect();
-    if cases.iter().any(|c| c.noise.bands != models[0].noise.bands) {
-        return Err(PassByError::invalid(
-            "noise bands",
-            format!("{} bands", centres.len()),
-            "the same bands for every model and baseline",
-        ));
-    }
-    // The far side's case for each case: its own, or its model's baseline.
-    let far_case = |c: usize| match params.far_side {
-        FarSide::Baseline if c < models.len() => models.len() + c,
-        _ => c,
-    };
+    let sources = TrackSources::of_cases(&cases, models, params.force_position_m, window, bins)?;
     if params.far_side == FarSide::Baseline && baseline.len() != models.len() {
         return Err(PassByError::invalid(
             "far side",
@@ -362,43 +322,43 @@ pub fn track_pass_by(
             "a rolling-noise baseline for every model (noise.baseline = true)",
         ));
     }
-    let grid = TimeGrid::automatic(
-        &offsets,
-        &emissions,
-        &centres,
-        params.speed_m_s,
-        &params.geometry,
-        step_s,
-    )?;
-    let grid = if params.range_factor == 1.0 {
-        grid
-    } else {
-        let end_s = grid.start_s + (grid.samples - 1) as f64 * grid.step_s;
-        TimeGrid::between(
-            params.range_factor * grid.start_s,
-            params.range_factor * end_s,
-            step_s,
-        )?
-    };
+    let grid = reception_grid(params, &sources, step_s)?;
     let near = params.geometry;
     let far = PassByGeometry {
         distance_m: positive("far rail distance (m)", params.far_distance_m)?,
         ..near
     };
-    let v = params.speed_m_s;
-    let p2 = |offsets: &[f64], e: &[Emission], g: &PassByGeometry, d: Directivity| {
-        a_weighted_p2(offsets, e, &centres, v, g, d, grid)
+    let synth = Synthesis {
+        centres_hz: &sources.centres_hz,
+        speed_m_s: params.speed_m_s,
+        grid,
+        // The far side's case for each case: its own, or its model's baseline.
+        far_cases: (0..cases.len())
+            .map(|c| match params.far_side {
+                FarSide::Baseline if c < models.len() => models.len() + c,
+                _ => c,
+            })
+            .collect(),
+        with_far_side: params.far_side != FarSide::None,
     };
-    let (mut track, sources_used) = p2(&offsets, &emissions, &near, Directivity::Omni)?;
-    if params.far_side != FarSide::None {
-        let far_emissions: Vec<Emission> = (0..cases.len())
-            .map(|c| emissions[far_case(c)].clone())
-            .collect();
-        let (far_track, _) = p2(&offsets, &far_emissions, &far, Directivity::Omni)?;
-        add_into(&mut track, &far_track);
+    let (mut track, sources_used) = synth.side(
+        &sources.offsets_m,
+        &sources.emissions,
+        &near,
+        Directivity::Omni,
+        false,
+    )?;
+    if synth.with_far_side {
+        let far_track = synth.side(
+            &sources.offsets_m,
+            &sources.emissions,
+            &far,
+            Directivity::Omni,
+            true,
+        )?;
+        add_into(&mut track, &far_track.0);
     }
-    let wheel = wheel_emissions(&cases, window, bins)?;
-    let wheel_p2 = match wheel {
+    let wheel_p2 = match wheel_emissions(&cases, window, bins)? {
         None => None,
         Some((radial, axial)) => {
             let centre = PassByGeometry {
@@ -409,31 +369,25 @@ pub fn track_pass_by(
                 distance_m: far.distance_m,
                 ..centre
             };
-            let mut sum = p2(&[0.0], &radial, &centre, Directivity::Omni)?.0;
-            add_into(
-                &mut sum,
-                &p2(&[0.0], &axial, &centre, Directivity::LateralDipole)?.0,
-            );
-            if params.far_side != FarSide::None {
-                let pick = |e: &[Emission]| -> Vec<Emission> {
-                    (0..cases.len()).map(|c| e[far_case(c)].clone()).collect()
-                };
-                add_into(
-                    &mut sum,
-                    &p2(&[0.0], &pick(&radial), &far_centre, Directivity::Omni)?.0,
-                );
-                add_into(
-                    &mut sum,
-                    &p2(
-                        &[0.0],
-                        &pick(&axial),
-                        &far_centre,
-                        Directivity::LateralDipole,
-                    )?
-                    .0,
-                );
+            // Near radial, near axial, then the far side's: the order of the sums.
+            let mut sides = vec![(&centre, false)];
+            if synth.with_far_side {
+                sides.push((&far_centre, true));
             }
-            Some(sum)
+            let mut sum: Option<Vec<Vec<f64>>> = None;
+            for (geometry, far) in sides {
+                for (emissions, directivity) in [
+                    (&radial, Directivity::Omni),
+                    (&axial, Directivity::LateralDipole),
+                ] {
+                    let p2 = synth.side(&[0.0], emissions, geometry, directivity, far)?.0;
+                    match &mut sum {
+                        None => sum = Some(p2),
+                        Some(s) => add_into(s, &p2),
+                    }
+                }
+            }
+            sum
         }
     };
     let level = |p: Vec<f64>| PassByLevels::from_a_weighted_p2(p, grid.step_s);
@@ -451,7 +405,7 @@ pub fn track_pass_by(
     let time_s = grid.times_s();
     let passby = PassBy {
         grid,
-        wheel_position_m: time_s.iter().map(|t| v * t).collect(),
+        wheel_position_m: time_s.iter().map(|t| params.speed_m_s * t).collect(),
         time_s,
         sources_used,
         levels: track.into_iter().map(level).collect(),
@@ -462,8 +416,146 @@ pub fn track_pass_by(
         wheel,
         total,
         models: models.len(),
-        sources: offsets.len(),
+        sources: sources.offsets_m.len(),
     })
+}
+
+/// The track's sources of every case: their field positions (the same for every case), each
+/// case's band powers and force envelope, and the band centres (the same bands for every
+/// case).
+struct TrackSources {
+    /// Source positions along the track relative to the impact, m.
+    offsets_m: Vec<f64>,
+    /// Per case (models, then baselines), band powers and emission envelope.
+    emissions: Vec<Emission>,
+    /// The noise bands' centre frequencies, Hz.
+    centres_hz: Vec<f64>,
+}
+
+impl TrackSources {
+    /// The sources of `cases` (the `models` first), checked to share the positions and bands.
+    fn of_cases(
+        cases: &[&PassByCase],
+        models: &[PassByCase],
+        force_position_m: f64,
+        window: EmissionWindow,
+        bins: usize,
+    ) -> Result<Self, PassByError> {
+        let mut offsets: Option<Vec<f64>> = None;
+        let mut emissions = Vec::with_capacity(cases.len());
+        for case in cases {
+            let (o, band_power_w) = track_sources(case.noise, force_position_m)?;
+            match &offsets {
+                None => offsets = Some(o),
+                Some(first) if *first != o => {
+                    return Err(PassByError::invalid(
+                        "source positions",
+                        format!("{} sources", o.len()),
+                        "the same field positions for every model and baseline",
+                    ));
+                }
+                Some(_) => {}
+            }
+            emissions.push(Emission {
+                band_power_w,
+                envelope: force_envelope(case.force_n, case.sample_rate_hz, window, bins)?,
+            });
+        }
+        let offsets_m = offsets.ok_or_else(|| {
+            PassByError::invalid("pass-by cases", 0, "at least one model with a noise field")
+        })?;
+        let centres_hz: Vec<f64> = models[0]
+            .noise
+            .bands
+            .iter()
+            .map(|b| b.centre_hz())
+            .collect();
+        if cases.iter().any(|c| c.noise.bands != models[0].noise.bands) {
+            return Err(PassByError::invalid(
+                "noise bands",
+                format!("{} bands", centres_hz.len()),
+                "the same bands for every model and baseline",
+            ));
+        }
+        Ok(Self {
+            offsets_m,
+            emissions,
+            centres_hz,
+        })
+    }
+}
+
+/// The reception times: the automatic span of [`TimeGrid::automatic`] for `sources`, scaled
+/// by `params.range_factor` about t = 0 when it is not 1.
+fn reception_grid(
+    params: &PassByParams,
+    sources: &TrackSources,
+    step_s: f64,
+) -> Result<TimeGrid, PassByError> {
+    let grid = TimeGrid::automatic(
+        &sources.offsets_m,
+        &sources.emissions,
+        &sources.centres_hz,
+        params.speed_m_s,
+        &params.geometry,
+        step_s,
+    )?;
+    if params.range_factor == 1.0 {
+        return Ok(grid);
+    }
+    let end_s = grid.start_s + (grid.samples - 1) as f64 * grid.step_s;
+    TimeGrid::between(
+        params.range_factor * grid.start_s,
+        params.range_factor * end_s,
+        step_s,
+    )
+}
+
+/// What every source group's synthesis shares: the bands, the speed, the reception times and
+/// which case stands for each case on the far side.
+struct Synthesis<'a> {
+    centres_hz: &'a [f64],
+    speed_m_s: f64,
+    grid: TimeGrid,
+    /// Per case, the case whose emission the far side radiates.
+    far_cases: Vec<usize>,
+    /// Whether the far rail and wheel radiate at all.
+    with_far_side: bool,
+}
+
+impl Synthesis<'_> {
+    /// The A-weighted p^2(t) per case of the sources at `offsets` with `emissions` seen from
+    /// `geometry` ([`a_weighted_p2`]), and the number of sources used; on the far side
+    /// (`far`) each case radiates its far case's emission.
+    fn side(
+        &self,
+        offsets: &[f64],
+        emissions: &[Emission],
+        geometry: &PassByGeometry,
+        directivity: Directivity,
+        far: bool,
+    ) -> Result<(Vec<Vec<f64>>, usize), PassByError> {
+        let far_emissions: Vec<Emission>;
+        let emissions = if far {
+            far_emissions = self
+                .far_cases
+                .iter()
+                .map(|&c| emissions[c].clone())
+                .collect();
+            &far_emissions
+        } else {
+            emissions
+        };
+        a_weighted_p2(
+            offsets,
+            emissions,
+            self.centres_hz,
+            self.speed_m_s,
+            geometry,
+            directivity,
+            self.grid,
+        )
+    }
 }
 
 /// The radial and axial band powers with a negative share moved to the other family: the
