@@ -12,14 +12,24 @@
 //!
 //! The [`Sweep::fingerprint`] (SHA-256 of the models and every case's complete scenario)
 //! identifies a sweep across processes: resumed runs and merged shards must carry the same one.
-//! This module only reads files; running the cases is [`run`].
+//! This module only reads files; running the cases is [`run`]. A sweep's output directory
+//! (manifest, case records, sweep.csv) is [`manifest`] and [`records`]; continuing one is
+//! [`resume`], combining shards [`merge`].
 
 pub mod file;
+pub mod manifest;
+pub mod merge;
+pub mod records;
+pub mod resume;
 pub mod run;
 
 pub use file::{
     AxisSpec, ContactName, DEFAULT_MAX_CASES, RangeSpec, Spacing, SweepFile, SweepMode,
 };
+pub use manifest::{Manifest, Shard, SweepDirError};
+pub use merge::{Merged, merge_shards};
+pub use records::Record;
+pub use resume::{ResumePlan, plan_resume};
 
 use crate::Scenario;
 use crate::error::InvalidValue;
