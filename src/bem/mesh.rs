@@ -96,35 +96,15 @@ pub(crate) struct Mesh {
 
 impl Mesh {
     /// Mesh `generator` with elements of length at most `h_m`, cut at vertices turning by
-    /// more than `corner_angle_rad`.
+    /// more than `corner_angle_rad`: each smooth run between breaks ([`run_breaks`]) gets
+    /// ceil(length / h) equal elements ([`SmoothRun`]), its nodes numbered on from the
+    /// previous run's last node ([`Mesh::add_run_nodes`]), then its elements
+    /// ([`Mesh::add_run_elements`]).
     pub fn new(generator: &Generator, h_m: f64, corner_angle_rad: f64) -> Self {
-        let pts = generator.points();
-        let nv = pts.len();
+        let nv = generator.points().len();
         let nseg = generator.segment_count();
         let closed = generator.is_closed();
-        let orientation = generator.orientation();
-        // Breaks: vertices where a run starts/ends.
-        let mut breaks: Vec<usize> = Vec::new();
-        for v in 0..nv {
-            let end = !closed && (v == 0 || v == nv - 1);
-            let corner = if end {
-                false
-            } else {
-                let prev = generator.segment((v + nseg - 1) % nseg);
-                let next = generator.segment(v % nseg);
-                let a = unit(prev.0, prev.1);
-                let b = unit(next.0, next.1);
-                let c = (a[0] * b[0] + a[1] * b[1]).clamp(-1.0, 1.0);
-                c.acos() > corner_angle_rad
-            };
-            if end || corner {
-                breaks.push(v);
-            }
-        }
-        if breaks.is_empty() {
-            breaks.push(0);
-        }
-        // Segment start arc lengths.
+        let breaks = run_breaks(generator, corner_angle_rad);
         let seg_len: Vec<f64> = (0..nseg)
             .map(|i| {
                 let (a, b) = generator.segment(i);
@@ -136,10 +116,12 @@ impl Mesh {
         } else {
             breaks.len() - 1
         };
-        let mut nodes: Vec<[f64; 2]> = Vec::new();
-        let mut on_axis: Vec<bool> = Vec::new();
-        let mut elements: Vec<Element> = Vec::new();
-        let mut first_node = None;
+        let mut mesh = Self {
+            nodes: Vec::new(),
+            on_axis: Vec::new(),
+            elements: Vec::new(),
+            orientation: generator.orientation(),
+        };
         for run in 0..nruns {
             let v0 = breaks[run];
             let v1 = if run + 1 < breaks.len() {
@@ -148,89 +130,170 @@ impl Mesh {
                 breaks[0] + nv
             };
             // The segments of the run: v0 .. v1 (mod nv).
-            let segs: Vec<usize> = (v0..v1).map(|s| s % nseg).collect();
-            let lengths: Vec<f64> = segs.iter().map(|&s| seg_len[s]).collect();
-            let total: f64 = lengths.iter().sum();
+            let smooth = SmoothRun::new((v0..v1).map(|s| s % nseg).collect(), &seg_len);
             // A closed generator with a single run needs two elements so that no element
             // meets itself.
             let min_ne = if closed && nruns == 1 { 2 } else { 1 };
-            let ne = ((total / h_m).ceil() as usize).max(min_ne);
-            let locate = |s: f64| -> (usize, f64) {
-                let mut acc = 0.0;
-                for (k, &l) in lengths.iter().enumerate() {
-                    if s <= acc + l || k + 1 == lengths.len() {
-                        return (segs[k], ((s - acc) / l).clamp(0.0, 1.0));
-                    }
-                    acc += l;
-                }
-                (segs[segs.len() - 1], 1.0)
+            let ne = ((smooth.total_m / h_m).ceil() as usize).max(min_ne);
+            let samples = smooth.node_samples(ne);
+            let ends = RunEnds {
+                first: run == 0,
+                last: run + 1 == nruns,
+                closed,
             };
-            let position = |seg: usize, t: f64| {
-                let (a, b) = generator.segment(seg);
-                [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]
-            };
-            // Run nodes 0..=2 ne; node 0 shared with the previous run's last node.
-            let mut run_nodes: Vec<usize> = Vec::with_capacity(2 * ne + 1);
-            let mut run_samples: Vec<(usize, f64)> = Vec::with_capacity(2 * ne + 1);
-            for j in 0..=2 * ne {
-                let s = total * j as f64 / (2 * ne) as f64;
-                let (seg, t) = if j == 0 {
-                    (segs[0], 0.0)
-                } else if j == 2 * ne {
-                    (segs[segs.len() - 1], 1.0)
-                } else {
-                    locate(s)
-                };
-                run_samples.push((seg, t));
-                let id = if j == 0 && !nodes.is_empty() {
-                    nodes.len() - 1
-                } else if j == 2 * ne && closed && run + 1 == nruns {
-                    first_node.unwrap_or(0)
-                } else {
-                    let p = position(seg, t);
-                    let axis =
-                        !closed && ((run == 0 && j == 0) || (run + 1 == nruns && j == 2 * ne));
-                    nodes.push(if axis { [0.0, p[1]] } else { p });
-                    on_axis.push(axis);
-                    nodes.len() - 1
-                };
-                if first_node.is_none() {
-                    first_node = Some(id);
-                }
-                run_nodes.push(id);
-            }
-            for e in 0..ne {
-                let ids = [run_nodes[2 * e], run_nodes[2 * e + 1], run_nodes[2 * e + 2]];
-                let points = [nodes[ids[0]], nodes[ids[1]], nodes[ids[2]]];
-                let mut el = Element {
-                    nodes: ids,
-                    points,
-                    samples: [VelocitySample {
-                        segment: 0,
-                        t: 0.0,
-                        normal: [0.0; 2],
-                    }; 3],
-                };
-                for a in 0..3 {
-                    let (segment, t) = run_samples[2 * e + a];
-                    let xi = a as f64 - 1.0;
-                    let normal = el.point(xi, orientation).normal;
-                    el.samples[a] = VelocitySample { segment, t, normal };
-                }
-                elements.push(el);
-            }
+            let ids = mesh.add_run_nodes(generator, &samples, ends);
+            mesh.add_run_elements(&ids, &samples);
         }
-        Self {
-            nodes,
-            on_axis,
-            elements,
-            orientation,
+        mesh
+    }
+
+    /// Number and place the nodes 0..=2 ne of a run (`samples`: where each sits on the
+    /// generator): node 0 is the previous run's last node, the last node of a closed
+    /// generator's last run is the mesh's first node; the two ends of an open generator are
+    /// put on the axis (r = 0). Returns the run's node numbers.
+    fn add_run_nodes(
+        &mut self,
+        generator: &Generator,
+        samples: &[(usize, f64)],
+        ends: RunEnds,
+    ) -> Vec<usize> {
+        let last = samples.len() - 1;
+        let mut ids = Vec::with_capacity(samples.len());
+        for (j, &(seg, t)) in samples.iter().enumerate() {
+            let id = if j == 0 && !self.nodes.is_empty() {
+                self.nodes.len() - 1
+            } else if j == last && ends.closed && ends.last {
+                0
+            } else {
+                let (a, b) = generator.segment(seg);
+                let p = [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])];
+                let axis = !ends.closed && ((ends.first && j == 0) || (ends.last && j == last));
+                self.nodes.push(if axis { [0.0, p[1]] } else { p });
+                self.on_axis.push(axis);
+                self.nodes.len() - 1
+            };
+            ids.push(id);
+        }
+        ids
+    }
+
+    /// The run's elements: element e on its nodes 2e, 2e + 1, 2e + 2, each local node's
+    /// velocity sample at the node's place on the generator with the element's outward normal
+    /// there (xi = -1, 0, 1).
+    fn add_run_elements(&mut self, ids: &[usize], samples: &[(usize, f64)]) {
+        for e in 0..(ids.len() - 1) / 2 {
+            let nodes = [ids[2 * e], ids[2 * e + 1], ids[2 * e + 2]];
+            let points = nodes.map(|n| self.nodes[n]);
+            let mut el = Element {
+                nodes,
+                points,
+                samples: [VelocitySample {
+                    segment: 0,
+                    t: 0.0,
+                    normal: [0.0; 2],
+                }; 3],
+            };
+            for a in 0..3 {
+                let (segment, t) = samples[2 * e + a];
+                let xi = a as f64 - 1.0;
+                let normal = el.point(xi, self.orientation).normal;
+                el.samples[a] = VelocitySample { segment, t, normal };
+            }
+            self.elements.push(el);
         }
     }
 
     /// Number of velocity samples (three per element).
     pub fn velocity_count(&self) -> usize {
         3 * self.elements.len()
+    }
+}
+
+/// Where a run sits in the generator: whether it is the first or the last run, and whether
+/// the generator is closed (else its two ends are on the axis).
+#[derive(Debug, Clone, Copy)]
+struct RunEnds {
+    first: bool,
+    last: bool,
+    closed: bool,
+}
+
+/// The vertices where the smooth runs start and end: the two ends of an open generator and
+/// every corner, where the direction turns by more than `corner_angle_rad` (the angle between
+/// the unit vectors of the segments before and after). A closed generator without corners
+/// is one run from vertex 0.
+fn run_breaks(generator: &Generator, corner_angle_rad: f64) -> Vec<usize> {
+    let nv = generator.points().len();
+    let nseg = generator.segment_count();
+    let closed = generator.is_closed();
+    let mut breaks: Vec<usize> = (0..nv)
+        .filter(|&v| {
+            let end = !closed && (v == 0 || v == nv - 1);
+            end || {
+                let prev = generator.segment((v + nseg - 1) % nseg);
+                let next = generator.segment(v % nseg);
+                let a = unit(prev.0, prev.1);
+                let b = unit(next.0, next.1);
+                let c = (a[0] * b[0] + a[1] * b[1]).clamp(-1.0, 1.0);
+                c.acos() > corner_angle_rad
+            }
+        })
+        .collect();
+    if breaks.is_empty() {
+        breaks.push(0);
+    }
+    breaks
+}
+
+/// A smooth run of generator segments, measured by arc length.
+struct SmoothRun {
+    /// Its segments, in order.
+    segments: Vec<usize>,
+    /// Their lengths, m.
+    lengths: Vec<f64>,
+    /// The run's length, m.
+    total_m: f64,
+}
+
+impl SmoothRun {
+    /// The run over `segments`, `seg_len` the lengths of all the generator's segments.
+    fn new(segments: Vec<usize>, seg_len: &[f64]) -> Self {
+        let lengths: Vec<f64> = segments.iter().map(|&s| seg_len[s]).collect();
+        let total_m = lengths.iter().sum();
+        Self {
+            segments,
+            lengths,
+            total_m,
+        }
+    }
+
+    /// The segment and its parameter t in [0, 1] at arc length `s` from the run's start.
+    fn locate(&self, s: f64) -> (usize, f64) {
+        let mut acc = 0.0;
+        for (k, &l) in self.lengths.iter().enumerate() {
+            if s <= acc + l || k + 1 == self.lengths.len() {
+                return (self.segments[k], ((s - acc) / l).clamp(0.0, 1.0));
+            }
+            acc += l;
+        }
+        (self.segments[self.segments.len() - 1], 1.0)
+    }
+
+    /// The places of the 2 ne + 1 nodes of `ne` equal elements: node j at arc length
+    /// total j / (2 ne), the two ends exactly at the run's first and last vertex.
+    fn node_samples(&self, ne: usize) -> Vec<(usize, f64)> {
+        let n = 2 * ne;
+        (0..=n)
+            .map(|j| {
+                if j == 0 {
+                    (self.segments[0], 0.0)
+                } else if j == n {
+                    (self.segments[self.segments.len() - 1], 1.0)
+                } else {
+                    self.locate(self.total_m * j as f64 / n as f64)
+                }
+            })
+            .collect()
     }
 }
 

@@ -303,6 +303,17 @@ pub struct Radiation {
     pub harmonics: Vec<HarmonicRadiation>,
 }
 
+/// What one frequency's loads share: the mesh, the assembled rows (surface nodes, then
+/// CHIEF points), the far-field operator and the right-hand side's factor i omega rho0.
+struct FrequencySystem<'a> {
+    frequency_hz: f64,
+    mesh: &'a mesh::Mesh,
+    surface_rows: &'a [assembly::Row],
+    chief_rows: &'a [assembly::Row],
+    far: farfield::FarField,
+    rhs_scale: c64,
+}
+
 /// The solver of one body in one fluid: meshes, assembles and solves per frequency.
 #[derive(Debug, Clone)]
 pub struct RadiationSolver {
@@ -391,39 +402,13 @@ impl RadiationSolver {
             .min(self.max_element_length_m)
     }
 
-    /// Solve every load at `frequency_hz`: one mesh and one assembly for all harmonics, one
-    /// QR factorisation per load.
+    /// Solve every load at `frequency_hz`: one mesh and one assembly for all harmonics
+    /// ([`Self::assemble`]), one QR factorisation per load ([`Self::radiate`]).
     pub fn solve(&self, frequency_hz: f64, loads: &[HarmonicLoad]) -> Result<Radiation, BemError> {
         if !(frequency_hz.is_finite() && frequency_hz > 0.0) {
             return Err(BemError::InvalidFrequency { frequency_hz });
         }
-        let npts = self.generator.points().len();
-        for (l, load) in loads.iter().enumerate() {
-            for (v, vel) in load.velocities.iter().enumerate() {
-                let bad = |found| BemError::BadVelocity {
-                    load: l,
-                    velocity: v,
-                    expected: npts,
-                    found,
-                };
-                let finite = |x: &[c64]| x.iter().all(|z| z.re.is_finite() && z.im.is_finite());
-                match vel {
-                    NormalVelocity::Normal(x) => {
-                        if x.len() != npts || !finite(x) {
-                            return Err(bad(x.len()));
-                        }
-                    }
-                    NormalVelocity::Vector { radial, axial } => {
-                        if radial.len() != npts || !finite(radial) {
-                            return Err(bad(radial.len()));
-                        }
-                        if axial.len() != npts || !finite(axial) {
-                            return Err(bad(axial.len()));
-                        }
-                    }
-                }
-            }
-        }
+        self.check_loads(loads)?;
         let omega = 2.0 * PI * frequency_hz;
         let k = omega / self.air.speed_of_sound_m_s;
         let h = self.element_length_m(frequency_hz);
@@ -433,91 +418,151 @@ impl RadiationSolver {
             self.options.corner_angle_deg.to_radians(),
         );
         let n_max = loads.iter().map(|l| l.order).max().unwrap_or(0);
-        let nn = mesh.nodes.len();
-        let max_chief = self.options.max_chief_points;
-        let n_chief = (nn / 8).clamp(12.min(max_chief), max_chief);
-        let chief = &self.chief[..n_chief.min(self.chief.len())];
-        // Rows: surface nodes then CHIEF points, each independent (bit-identical whatever
-        // the thread count).
-        let rows: Vec<assembly::Row> = (0..nn + chief.len())
-            .into_par_iter()
-            .map_init(
-                || ring::RingAcc::new(n_max),
-                |acc, i| {
-                    if i < nn {
-                        assembly::assemble_row(&mesh, mesh.nodes[i], Some(i), k, acc)
-                    } else {
-                        assembly::assemble_row(&mesh, chief[i - nn], None, k, acc)
-                    }
-                },
-            )
-            .collect();
-        let (surface_rows, chief_rows) = rows.split_at(nn);
-        let area = self.generator.surface_area_m2();
-        let rho_c = self.air.density_kg_m3 * self.air.speed_of_sound_m_s;
-        let rhs_scale = c64::new(0.0, omega * self.air.density_kg_m3);
-        let far = farfield::FarField::new(&mesh, k, n_max);
+        let (rows, chief_count) = self.assemble(&mesh, k, n_max);
+        let (surface_rows, chief_rows) = rows.split_at(mesh.nodes.len());
+        let system = FrequencySystem {
+            frequency_hz,
+            surface_rows,
+            chief_rows,
+            far: farfield::FarField::new(&mesh, k, n_max),
+            rhs_scale: c64::new(0.0, omega * self.air.density_kg_m3),
+            mesh: &mesh,
+        };
         let harmonics: Vec<Result<HarmonicRadiation, BemError>> = loads
             .par_iter()
-            .map(|load| {
-                let velocities = self.sample_velocities(&mesh, &load.velocities);
-                let solved = solve::solve_harmonic(
-                    &mesh,
-                    surface_rows,
-                    chief_rows,
-                    load.order,
-                    &velocities,
-                    rhs_scale,
-                );
-                if solved.sigma_min < self.options.min_singular_value {
-                    return Err(BemError::Singular {
-                        order: load.order,
-                        frequency_hz,
-                        sigma_min: solved.sigma_min,
-                        threshold: self.options.min_singular_value,
-                    });
-                }
-                if solved
-                    .pressure
-                    .col_iter()
-                    .any(|c| c.iter().any(|z| !(z.re.is_finite() && z.im.is_finite())))
-                {
-                    return Err(BemError::NonFinite {
-                        order: load.order,
-                        frequency_hz,
-                    });
-                }
-                let cn = if load.order == 0 { 2.0 * PI } else { PI };
-                let m = solve::pressure_velocity_products(&mesh, &solved.pressure, &velocities);
-                let nvel = velocities.ncols();
-                let surface_power = Mat::<c64>::from_fn(nvel, nvel, |i, j| {
-                    (m[(i, j)] + m[(j, i)].conj()) * (0.25 * cn)
-                });
-                let amplitudes =
-                    far.amplitudes(&mesh, load.order, &solved.pressure, &velocities, -rhs_scale);
-                let power = far.power(&amplitudes, cn, rho_c);
-                let cross = Mat::<c64>::from_fn(nvel, nvel, |i, j| m[(i, j)] * (0.5 * cn));
-                let msv = (0..nvel)
-                    .map(|i| 0.5 * cn * m_velocity_square(&mesh, &velocities, i) / area)
-                    .collect();
-                Ok(HarmonicRadiation {
-                    order: load.order,
-                    pressure_pa: solved.pressure,
-                    power_w: power,
-                    surface_power_w: surface_power,
-                    cross_impedance_w: cross,
-                    mean_square_velocity_m2_s2: msv,
-                    rho_c_area_kg_s: rho_c * area,
-                    min_singular_value: solved.sigma_min,
-                })
-            })
+            .map(|load| self.radiate(&system, load))
             .collect();
         Ok(Radiation {
             frequency_hz,
             nodes_rz_m: mesh.nodes.clone(),
             element_count: mesh.elements.len(),
-            chief_point_count: chief.len(),
+            chief_point_count: chief_count,
             harmonics: harmonics.into_iter().collect::<Result<_, _>>()?,
+        })
+    }
+
+    /// Every velocity distribution of every load has one finite value per generator point
+    /// (both components of a vector velocity); else [`BemError::BadVelocity`] names the load,
+    /// the distribution and the length found.
+    fn check_loads(&self, loads: &[HarmonicLoad]) -> Result<(), BemError> {
+        let npts = self.generator.points().len();
+        let finite = |x: &[c64]| x.iter().all(|z| z.re.is_finite() && z.im.is_finite());
+        for (l, load) in loads.iter().enumerate() {
+            for (v, vel) in load.velocities.iter().enumerate() {
+                let components: Vec<&[c64]> = match vel {
+                    NormalVelocity::Normal(x) => vec![x],
+                    NormalVelocity::Vector { radial, axial } => vec![radial, axial],
+                };
+                if let Some(x) = components
+                    .into_iter()
+                    .find(|x| x.len() != npts || !finite(x))
+                {
+                    return Err(BemError::BadVelocity {
+                        load: l,
+                        velocity: v,
+                        expected: npts,
+                        found: x.len(),
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The rows of the collocation system (the Helmholtz integral equation, with CHIEF
+    /// points against non-uniqueness) at wavenumber `k` for the harmonics 0..=`n_max`: one per
+    /// surface node, then one per CHIEF point used (nodes / 8,
+    /// between min(12, max) and the maximum), each computed independently (bit-identical
+    /// whatever the thread count). Returns the rows and the number of CHIEF points.
+    fn assemble(&self, mesh: &mesh::Mesh, k: f64, n_max: usize) -> (Vec<assembly::Row>, usize) {
+        let nn = mesh.nodes.len();
+        let max_chief = self.options.max_chief_points;
+        let n_chief = (nn / 8).clamp(12.min(max_chief), max_chief);
+        let chief = &self.chief[..n_chief.min(self.chief.len())];
+        let rows = (0..nn + chief.len())
+            .into_par_iter()
+            .map_init(
+                || ring::RingAcc::new(n_max),
+                |acc, i| {
+                    if i < nn {
+                        assembly::assemble_row(mesh, mesh.nodes[i], Some(i), k, acc)
+                    } else {
+                        assembly::assemble_row(mesh, chief[i - nn], None, k, acc)
+                    }
+                },
+            )
+            .collect();
+        (rows, chief.len())
+    }
+
+    /// One load at one frequency: the surface pressure of its harmonic (least squares over
+    /// the surface and CHIEF rows), refused when the smallest singular value is below
+    /// `min_singular_value` or the pressure is not finite; then the surface power, the
+    /// far-field power, the cross impedance and the mean square velocities, each with the
+    /// circumferential factor c_n = 2 pi (n = 0) or pi (docs/radiation-bem.md).
+    fn radiate(
+        &self,
+        system: &FrequencySystem,
+        load: &HarmonicLoad,
+    ) -> Result<HarmonicRadiation, BemError> {
+        let mesh = system.mesh;
+        let frequency_hz = system.frequency_hz;
+        let area = self.generator.surface_area_m2();
+        let rho_c = self.air.density_kg_m3 * self.air.speed_of_sound_m_s;
+        let velocities = self.sample_velocities(mesh, &load.velocities);
+        let solved = solve::solve_harmonic(
+            mesh,
+            system.surface_rows,
+            system.chief_rows,
+            load.order,
+            &velocities,
+            system.rhs_scale,
+        );
+        if solved.sigma_min < self.options.min_singular_value {
+            return Err(BemError::Singular {
+                order: load.order,
+                frequency_hz,
+                sigma_min: solved.sigma_min,
+                threshold: self.options.min_singular_value,
+            });
+        }
+        if solved
+            .pressure
+            .col_iter()
+            .any(|c| c.iter().any(|z| !(z.re.is_finite() && z.im.is_finite())))
+        {
+            return Err(BemError::NonFinite {
+                order: load.order,
+                frequency_hz,
+            });
+        }
+        let cn = if load.order == 0 { 2.0 * PI } else { PI };
+        let m = solve::pressure_velocity_products(mesh, &solved.pressure, &velocities);
+        let nvel = velocities.ncols();
+        let surface_power = Mat::<c64>::from_fn(nvel, nvel, |i, j| {
+            (m[(i, j)] + m[(j, i)].conj()) * (0.25 * cn)
+        });
+        let amplitudes = system.far.amplitudes(
+            mesh,
+            load.order,
+            &solved.pressure,
+            &velocities,
+            -system.rhs_scale,
+        );
+        let power = system.far.power(&amplitudes, cn, rho_c);
+        let cross = Mat::<c64>::from_fn(nvel, nvel, |i, j| m[(i, j)] * (0.5 * cn));
+        let msv = (0..nvel)
+            .map(|i| 0.5 * cn * m_velocity_square(mesh, &velocities, i) / area)
+            .collect();
+        Ok(HarmonicRadiation {
+            order: load.order,
+            pressure_pa: solved.pressure,
+            power_w: power,
+            surface_power_w: surface_power,
+            cross_impedance_w: cross,
+            mean_square_velocity_m2_s2: msv,
+            rho_c_area_kg_s: rho_c * area,
+            min_singular_value: solved.sigma_min,
         })
     }
 

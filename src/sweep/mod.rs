@@ -305,6 +305,9 @@ impl Sweep {
     }
 
     /// Expand and validate sweep text; `path` names it and anchors the base scenario's path.
+    /// The steps: the base scenario ([`base_scenario`]), the models ([`models_of`]), each
+    /// axis checked against the base ([`axis_of`]), the case count ([`check_grid_size`]),
+    /// then every case's scenario built and validated.
     pub fn from_toml_str(text: &str, path: &Path) -> Result<Self, SweepError> {
         let file: SweepFile = toml::from_str(text).map_err(|e| SweepError::Parse {
             path: path.to_path_buf(),
@@ -314,40 +317,8 @@ impl Sweep {
             path: path.to_path_buf(),
             message,
         };
-        let base = match &file.scenario {
-            None => Scenario::default(),
-            Some(p) => {
-                let p = Path::new(p);
-                let resolved = match path.parent() {
-                    Some(dir) if p.is_relative() => dir.join(p),
-                    _ => p.to_path_buf(),
-                };
-                Scenario::load(&resolved).map_err(|source| SweepError::Base {
-                    path: path.to_path_buf(),
-                    source,
-                })?
-            }
-        };
-        let mut models = Vec::new();
-        for c in file
-            .contact
-            .clone()
-            .unwrap_or(vec![ContactName::Hertz, ContactName::Nonhertz])
-        {
-            let m = match c {
-                ContactName::Hertz => ContactModel::Hertz,
-                ContactName::Nonhertz => ContactModel::NonHertz,
-            };
-            if models.contains(&m) {
-                return Err(invalid(format!("contact names `{}` twice", m.name())));
-            }
-            models.push(m);
-        }
-        if models.is_empty() {
-            return Err(invalid(
-                "contact = []: expected at least one of \"hertz\", \"nonhertz\"".into(),
-            ));
-        }
+        let base = base_scenario(&file, path)?;
+        let models = models_of(&file).map_err(invalid)?;
         if file.axis.is_empty() {
             return Err(invalid(
                 "no [[axis]]: expected at least one axis (key + values or range)".into(),
@@ -360,82 +331,17 @@ impl Sweep {
         })?;
         let mut axes = Vec::new();
         for (i, spec) in file.axis.iter().enumerate() {
-            let axis_err = |message: String| SweepError::Axis {
-                path: path.to_path_buf(),
-                axis: i + 1,
-                key: spec.key.clone(),
-                message,
-            };
-            if let Some(a) = axes
-                .iter()
-                .find(|a: &&Axis| canonical_key(&a.key) == canonical_key(&spec.key))
-            {
-                return Err(axis_err(if a.key == spec.key {
-                    "the same key is already an earlier axis".into()
-                } else {
-                    format!(
-                        "`{}` and the earlier axis `{}` set the same scenario key `{}`: one axis \
-                         per key",
-                        spec.key,
-                        a.key,
-                        canonical_key(&spec.key)
-                    )
-                }));
-            }
-            // The count is known before any value is built: a huge range or list is refused
-            // with its size, not by a failed allocation or hours of expansion.
-            let count = match (&spec.values, &spec.range) {
-                (Some(v), None) => v.len(),
-                (None, Some(r)) => r.count,
-                _ => 0,
-            };
-            if count > file.max_cases {
-                return Err(axis_err(too_many(count, "values", file.max_cases)));
-            }
-            let values = match (&spec.values, &spec.range) {
-                (Some(v), None) => v.clone(),
-                (None, Some(r)) => r
-                    .values()
-                    .map_err(axis_err)?
-                    .into_iter()
-                    .map(toml::Value::Float)
-                    .collect(),
-                (Some(_), Some(_)) => {
-                    return Err(axis_err("give either `values` or `range`, not both".into()));
+            let axis = axis_of(spec, &axes, &base_value, file.max_cases).map_err(|message| {
+                SweepError::Axis {
+                    path: path.to_path_buf(),
+                    axis: i + 1,
+                    key: spec.key.clone(),
+                    message,
                 }
-                (None, None) => {
-                    return Err(axis_err(
-                        "no values: expected `values = [...]` or `range = { start, stop, count }`"
-                            .into(),
-                    ));
-                }
-            };
-            if values.is_empty() {
-                return Err(axis_err(
-                    "values = []: an axis needs at least one value".into(),
-                ));
-            }
-            // The key must exist in the scenario, whatever the value.
-            let mut probe = base_value.clone();
-            let (k, v) = resolve_alias(&spec.key, &values[0]).map_err(axis_err)?;
-            set_key(&mut probe, &k, &v).map_err(axis_err)?;
-            axes.push(Axis {
-                key: spec.key.clone(),
-                values,
-            });
+            })?;
+            axes.push(axis);
         }
-        if file.mode == SweepMode::Grid {
-            let total = axes
-                .iter()
-                .try_fold(1usize, |n, a| n.checked_mul(a.values.len()));
-            match total {
-                Some(n) if n <= file.max_cases => {}
-                Some(n) => return Err(invalid(too_many(n, "cases", file.max_cases))),
-                None => {
-                    return Err(invalid(too_many(usize::MAX, "cases", file.max_cases)));
-                }
-            }
-        }
+        check_grid_size(&axes, file.mode, file.max_cases).map_err(invalid)?;
         let combos = combinations(&axes, file.mode).map_err(invalid)?;
         let mut cases = Vec::with_capacity(combos.len());
         for (index, values) in combos.into_iter().enumerate() {
@@ -488,6 +394,121 @@ impl Sweep {
             h.update(c.scenario.to_toml_string().as_bytes());
         }
         h.finalize().iter().map(|b| format!("{b:02x}")).collect()
+    }
+}
+
+/// The sweep's base scenario: the file `scenario` names (relative to the sweep file's
+/// directory), or the built-in default.
+fn base_scenario(file: &SweepFile, path: &Path) -> Result<Scenario, SweepError> {
+    let Some(p) = &file.scenario else {
+        return Ok(Scenario::default());
+    };
+    let p = Path::new(p);
+    let resolved = match path.parent() {
+        Some(dir) if p.is_relative() => dir.join(p),
+        _ => p.to_path_buf(),
+    };
+    Scenario::load(&resolved).map_err(|source| SweepError::Base {
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
+/// The contact models of `contact` in file order (both, Hertz first, when it is absent);
+/// `Err` when one is named twice or the list is empty.
+fn models_of(file: &SweepFile) -> Result<Vec<ContactModel>, String> {
+    let mut models = Vec::new();
+    for c in file
+        .contact
+        .clone()
+        .unwrap_or(vec![ContactName::Hertz, ContactName::Nonhertz])
+    {
+        let m = match c {
+            ContactName::Hertz => ContactModel::Hertz,
+            ContactName::Nonhertz => ContactModel::NonHertz,
+        };
+        if models.contains(&m) {
+            return Err(format!("contact names `{}` twice", m.name()));
+        }
+        models.push(m);
+    }
+    if models.is_empty() {
+        return Err("contact = []: expected at least one of \"hertz\", \"nonhertz\"".into());
+    }
+    Ok(models)
+}
+
+/// One axis from its spec: refused when an earlier axis sets the same scenario key (aliases
+/// resolved), when it has more than `max_cases` values (counted before any is built), both
+/// or neither of `values` and `range`, a bad range or no value, or when its key does not
+/// exist in the base scenario (`base_value`, probed with the first value).
+fn axis_of(
+    spec: &AxisSpec,
+    earlier: &[Axis],
+    base_value: &toml::Value,
+    max_cases: usize,
+) -> Result<Axis, String> {
+    if let Some(a) = earlier
+        .iter()
+        .find(|a| canonical_key(&a.key) == canonical_key(&spec.key))
+    {
+        return Err(if a.key == spec.key {
+            "the same key is already an earlier axis".into()
+        } else {
+            format!(
+                "`{}` and the earlier axis `{}` set the same scenario key `{}`: one axis per key",
+                spec.key,
+                a.key,
+                canonical_key(&spec.key)
+            )
+        });
+    }
+    // The count is known before any value is built: a huge range or list is refused with its
+    // size, not by a failed allocation or hours of expansion.
+    let count = match (&spec.values, &spec.range) {
+        (Some(v), None) => v.len(),
+        (None, Some(r)) => r.count,
+        _ => 0,
+    };
+    if count > max_cases {
+        return Err(too_many(count, "values", max_cases));
+    }
+    let values = match (&spec.values, &spec.range) {
+        (Some(v), None) => v.clone(),
+        (None, Some(r)) => r.values()?.into_iter().map(toml::Value::Float).collect(),
+        (Some(_), Some(_)) => return Err("give either `values` or `range`, not both".into()),
+        (None, None) => {
+            return Err(
+                "no values: expected `values = [...]` or `range = { start, stop, count }`".into(),
+            );
+        }
+    };
+    if values.is_empty() {
+        return Err("values = []: an axis needs at least one value".into());
+    }
+    // The key must exist in the scenario, whatever the value.
+    let mut probe = base_value.clone();
+    let (k, v) = resolve_alias(&spec.key, &values[0])?;
+    set_key(&mut probe, &k, &v)?;
+    Ok(Axis {
+        key: spec.key.clone(),
+        values,
+    })
+}
+
+/// A grid's case count (the product of the axes' lengths, overflow included) is at most
+/// `max_cases`; a zip's is its axes' common length, checked by [`combinations`].
+fn check_grid_size(axes: &[Axis], mode: SweepMode, max_cases: usize) -> Result<(), String> {
+    if mode != SweepMode::Grid {
+        return Ok(());
+    }
+    let total = axes
+        .iter()
+        .try_fold(1usize, |n, a| n.checked_mul(a.values.len()));
+    match total {
+        Some(n) if n <= max_cases => Ok(()),
+        Some(n) => Err(too_many(n, "cases", max_cases)),
+        None => Err(too_many(usize::MAX, "cases", max_cases)),
     }
 }
 
