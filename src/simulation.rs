@@ -266,6 +266,25 @@ pub struct WheelStage {
     seconds: f64,
 }
 
+/// Defined here rather than in `wheel`: the wheel's FE (layer 2) does not know the time
+/// loop (layer 4); this layer sees both.
+impl WheelModalBasis {
+    /// The modes as the time loop takes them ([`WheelModes::new`]): natural frequency,
+    /// damping ratio, nodal diameters and the radial displacement of the mass-normalised
+    /// shape at the contact point, U_j in 1/sqrt(kg) (radial modal mass 1 / U_j^2 there).
+    pub fn contact_modes(&self) -> Vec<ContactMode> {
+        self.modes()
+            .iter()
+            .map(|m| ContactMode {
+                frequency_hz: m.frequency_hz,
+                damping_ratio: m.damping_ratio,
+                nodal_diameters: m.nodal_diameters as u32,
+                contact_radial_per_sqrt_kg: m.contact_radial,
+            })
+            .collect()
+    }
+}
+
 impl WheelStage {
     /// The flexible wheel of `scenario`, `None` for the rigid wheel; its modal basis read from
     /// or stored in the directory `cache` names ([`ModalCache::directory`]), else computed.
@@ -277,17 +296,7 @@ impl WheelStage {
         let spec = WheelSpec::from_scenario(scenario)?;
         let dir = cache.directory(&scenario.modes);
         let (basis, cache) = WheelModalBasis::load_or_compute(&spec, dir.as_deref())?;
-        let contact: Vec<ContactMode> = basis
-            .modes()
-            .iter()
-            .map(|m| ContactMode {
-                frequency_hz: m.frequency_hz,
-                damping_ratio: m.damping_ratio,
-                nodal_diameters: m.nodal_diameters as u32,
-                contact_radial_per_sqrt_kg: m.contact_radial,
-            })
-            .collect();
-        let modes = WheelModes::new(&contact, scenario.vehicle.wheel_radius_m)?;
+        let modes = WheelModes::new(&basis.contact_modes(), scenario.vehicle.wheel_radius_m)?;
         Ok(Some(Self {
             basis,
             cache,

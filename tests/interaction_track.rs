@@ -4,7 +4,7 @@
 use railimpact::Scenario;
 use railimpact::geometry::RoughnessLine;
 use railimpact::interaction::laws::HertzLaw;
-use railimpact::interaction::{TrackPath, WheelModes, modal_loop, modal_track, newmark};
+use railimpact::interaction::{TrackPath, modal_loop, modal_track, newmark};
 use railimpact::kinematics::RunLayout;
 use railimpact::simulation::{hertz_contact, track_spec, wheel};
 use railimpact::track::{ModalBasis, TrackModel};
@@ -66,18 +66,7 @@ fn rigid_wheel_run(
     layout: &RunLayout,
     law: &mut HertzLaw,
 ) -> railimpact::interaction::History {
-    modal_loop::simulate(
-        modal,
-        path,
-        wheel,
-        &WheelModes::rigid(),
-        layout,
-        0.0,
-        law,
-        &mut |_| {},
-        None,
-    )
-    .unwrap()
+    modal_loop::simulate_rigid_wheel(modal, path, wheel, layout, law).unwrap()
 }
 
 #[test]

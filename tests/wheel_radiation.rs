@@ -4,7 +4,7 @@
 use faer::c64;
 use railimpact::Scenario;
 use railimpact::bem::{Air, BemOptions, HarmonicLoad, NormalVelocity, RadiationSolver};
-use railimpact::interaction::{ContactMode, WheelModes};
+use railimpact::interaction::WheelModes;
 use railimpact::noise::wheel_power::wheel_band_power;
 use railimpact::signal::bands::bands_between;
 use railimpact::wheel::radiation::{RadiationCacheStatus, WheelRadiation, wheel_generator};
@@ -106,17 +106,7 @@ fn band_powers_converge_on_halving_the_bem_elements() {
 }
 
 fn loop_modes(b: &WheelModalBasis) -> WheelModes {
-    let contact: Vec<ContactMode> = b
-        .modes()
-        .iter()
-        .map(|m| ContactMode {
-            frequency_hz: m.frequency_hz,
-            damping_ratio: m.damping_ratio,
-            nodal_diameters: m.nodal_diameters as u32,
-            contact_radial_per_sqrt_kg: m.contact_radial,
-        })
-        .collect();
-    WheelModes::new(&contact, b.contact_point()[0]).unwrap()
+    WheelModes::new(&b.contact_modes(), b.contact_point()[0]).unwrap()
 }
 
 /// Power of the combination sum_j a_j phi_j of modes of one order at f, by a BEM solve of

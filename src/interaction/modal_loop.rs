@@ -433,3 +433,26 @@ pub fn simulate(
     hist.refined_solves = law.refined_solves() - refined_before;
     Ok(hist)
 }
+
+/// [`simulate`] with the rigid wheel ([`WheelModes::rigid`]), the accelerometer at x = 0, no
+/// progress report and no cancellation: the loop as the verification tests drive it (unit
+/// tests on hand-made tracks, integration tests on the FE track).
+pub fn simulate_rigid_wheel(
+    track: &ModalTrack,
+    path: &dyn RailPath,
+    wheel: Wheel,
+    layout: &RunLayout,
+    law: &mut dyn ContactLaw,
+) -> Result<History, InteractionError> {
+    simulate(
+        track,
+        path,
+        wheel,
+        &WheelModes::rigid(),
+        layout,
+        0.0,
+        law,
+        &mut |_| {},
+        None,
+    )
+}

@@ -5,7 +5,7 @@
 
 use super::contact_law::ContactLaw;
 use super::coupling::LawPoint;
-use super::modal_loop::{ModalTrack, PointWeights, RailPath, simulate};
+use super::modal_loop::{ModalTrack, PointWeights, RailPath, simulate, simulate_rigid_wheel};
 use super::wheel::Wheel;
 use super::wheel_modes::WheelModes;
 use super::{InteractionError, eq14_force_n};
@@ -151,18 +151,7 @@ const WHEEL: Wheel = Wheel {
 
 /// The modal loop with the point-track path, the accelerometer at 0, no progress output.
 fn run_on(track: &ModalTrack, layout: &RunLayout, law: &mut GapLaw) -> super::History {
-    simulate(
-        track,
-        &OnePoint,
-        WHEEL,
-        &WheelModes::rigid(),
-        layout,
-        0.0,
-        law,
-        &mut |_| {},
-        None,
-    )
-    .unwrap()
+    simulate_rigid_wheel(track, &OnePoint, WHEEL, layout, law).unwrap()
 }
 
 /// The coupled run on the one-degree-of-freedom track over the dip.

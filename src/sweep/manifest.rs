@@ -13,6 +13,7 @@
 
 use super::Sweep;
 use crate::atomic::write_string_atomic;
+use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -324,14 +325,12 @@ impl Manifest {
     /// Read `dir/sweep.json`: `None` when there is none.
     pub fn read(dir: &Path) -> Result<Option<Self>, SweepDirError> {
         let path = dir.join(MANIFEST);
-        let text = match std::fs::read_to_string(&path) {
-            Ok(t) => t,
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
-            Err(source) => return Err(SweepDirError::Read { path, source }),
-        };
-        let m: Self = match serde_json::from_str(&text) {
-            Ok(m) => m,
-            Err(source) => return Err(SweepDirError::NotManifest { path, source }),
+        let Some(m) = read_json::<Self>(&path, |path, source| SweepDirError::NotManifest {
+            path,
+            source,
+        })?
+        else {
+            return Ok(None);
         };
         if m.format != FORMAT {
             return Err(SweepDirError::Format {
@@ -346,6 +345,27 @@ impl Manifest {
     pub fn write(&self, dir: &Path) -> Result<(), SweepDirError> {
         write_json(&dir.join(MANIFEST), self)
     }
+}
+
+/// The JSON file `path` as a `T`, `None` when it does not exist; `not_t` is the error of a
+/// file that is not JSON of a `T`.
+pub(crate) fn read_json<T: DeserializeOwned>(
+    path: &Path,
+    not_t: fn(PathBuf, serde_json::Error) -> SweepDirError,
+) -> Result<Option<T>, SweepDirError> {
+    let text = match std::fs::read_to_string(path) {
+        Ok(t) => t,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+        Err(source) => {
+            return Err(SweepDirError::Read {
+                path: path.to_path_buf(),
+                source,
+            });
+        }
+    };
+    serde_json::from_str(&text)
+        .map(Some)
+        .map_err(|source| not_t(path.to_path_buf(), source))
 }
 
 /// Write `value` as pretty JSON to `path`, atomically.

@@ -6,7 +6,9 @@
 //! content: a record edited by hand is refused by name ([`SweepDirError::EditedRecord`]),
 //! since its numbers can neither be trusted nor silently replaced.
 
-use super::manifest::{Manifest, RESULTS_DIR, SweepDirError, TABLE, record_path, write_json};
+use super::manifest::{
+    Manifest, RESULTS_DIR, SweepDirError, TABLE, read_json, record_path, write_json,
+};
 use super::run::{CaseOutcome, FIGURE_COLUMNS};
 use super::{Sweep, value_text};
 use serde::{Deserialize, Serialize};
@@ -81,30 +83,9 @@ impl Record {
                 let rows = figures
                     .iter()
                     .map(|f| {
-                        let m = &f.metrics;
                         let mut row = prefix.clone();
                         row.push(f.model.name().to_string());
-                        row.extend(
-                            [
-                                m.peak_contact_force_n,
-                                m.min_contact_force_n,
-                                m.contact_loss_duration_s,
-                                m.peak_rail_acceleration_m_s2,
-                                f.overall_force_db,
-                                f.overall_acceleration_db,
-                            ]
-                            .map(num),
-                        );
-                        row.extend(
-                            [
-                                f.track_lwa_db,
-                                f.sel_db,
-                                f.lafmax_db,
-                                f.baseline_sel_db,
-                                f.baseline_lafmax_db,
-                            ]
-                            .map(|v| v.map_or(String::new(), num)),
-                        );
+                        row.extend(f.column_values().map(|v| v.map_or(String::new(), num)));
                         row.extend([STATUS_OK.to_string(), String::new(), wall.clone()]);
                         row
                     })
@@ -169,23 +150,25 @@ pub fn read_records(
         if !(name.starts_with("case-") && name.ends_with(".json")) {
             continue;
         }
-        let r = read_record(&path, fingerprint)?;
-        out.insert(r.case, r);
+        // A record removed since the listing is a case without a record.
+        if let Some(r) = read_record(&path, fingerprint)? {
+            out.insert(r.case, r);
+        }
     }
     Ok(out)
 }
 
-/// One record file, checked against the sweep's fingerprint and its own checksum.
-fn read_record(path: &Path, fingerprint: &str) -> Result<Record, SweepDirError> {
+/// One record file, checked against the sweep's fingerprint and its own checksum (`None`
+/// when the file does not exist).
+fn read_record(path: &Path, fingerprint: &str) -> Result<Option<Record>, SweepDirError> {
+    let Some(r) = read_json::<Record>(path, |path, source| SweepDirError::NotRecord {
+        path,
+        source,
+    })?
+    else {
+        return Ok(None);
+    };
     let path = path.to_path_buf();
-    let text = match std::fs::read_to_string(&path) {
-        Ok(t) => t,
-        Err(source) => return Err(SweepDirError::Read { path, source }),
-    };
-    let r: Record = match serde_json::from_str(&text) {
-        Ok(r) => r,
-        Err(source) => return Err(SweepDirError::NotRecord { path, source }),
-    };
     if r.fingerprint != fingerprint {
         return Err(SweepDirError::ForeignRecord {
             path,
@@ -196,7 +179,7 @@ fn read_record(path: &Path, fingerprint: &str) -> Result<Record, SweepDirError> 
     if r.checksum_of() != r.checksum {
         return Err(SweepDirError::EditedRecord { path, case: r.case });
     }
-    Ok(r)
+    Ok(Some(r))
 }
 
 /// The records of `manifest`'s shard in `dir`, every case of the shard present (else

@@ -54,6 +54,27 @@ pub struct ModelFigures {
     pub baseline_lafmax_db: Option<f64>,
 }
 
+impl ModelFigures {
+    /// The figures in the order of [`FIGURE_COLUMNS`]; `None` where the stage that gives one
+    /// did not run (the noise stage, the baseline).
+    pub fn column_values(&self) -> [Option<f64>; FIGURE_COLUMNS.len()] {
+        let m = &self.metrics;
+        [
+            Some(m.peak_contact_force_n),
+            Some(m.min_contact_force_n),
+            Some(m.contact_loss_duration_s),
+            Some(m.peak_rail_acceleration_m_s2),
+            Some(self.overall_force_db),
+            Some(self.overall_acceleration_db),
+            self.track_lwa_db,
+            self.sel_db,
+            self.lafmax_db,
+            self.baseline_sel_db,
+            self.baseline_lafmax_db,
+        ]
+    }
+}
+
 /// The figure columns of `sweep.csv` between `model` and `status`, in order: the fields of
 /// [`ModelFigures`] (the noise columns are empty when the noise stage is off, the baseline's
 /// without the baseline).
