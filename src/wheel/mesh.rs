@@ -92,13 +92,15 @@ fn refined_triangulation(
     Ok((cdt, excluded))
 }
 
+/// The linear triangles of the section: corner positions (r, z) in m and triangles on them.
+struct CornerMesh {
+    nodes: Vec<[f64; 2]>,
+    triangles: Vec<[usize; 3]>,
+}
+
 /// The triangles inside the section, counter-clockwise, on their corner nodes numbered in
-/// spade's vertex order of first use (deterministic for the same input); returns the corner
-/// positions and the triangles.
-fn corner_triangles(
-    cdt: &Cdt,
-    excluded: &HashSet<usize>,
-) -> Result<(Vec<[f64; 2]>, Vec<[usize; 3]>), WheelError> {
+/// spade's vertex order of first use (deterministic for the same input).
+fn corner_triangles(cdt: &Cdt, excluded: &HashSet<usize>) -> Result<CornerMesh, WheelError> {
     let mut corner_of = vec![usize::MAX; cdt.num_vertices()];
     let mut nodes: Vec<[f64; 2]> = Vec::new();
     let mut tris: Vec<[usize; 3]> = Vec::new();
@@ -127,7 +129,10 @@ fn corner_triangles(
     if tris.is_empty() {
         return Err(WheelError::Mesh("the mesh has no element".into()));
     }
-    Ok((nodes, tris))
+    Ok(CornerMesh {
+        nodes,
+        triangles: tris,
+    })
 }
 
 /// The 6-node elements of the triangles: one midside node per edge at its midpoint (the
@@ -226,8 +231,11 @@ impl WheelMesh {
     /// edges in order along the polygon ([`boundary_edges`]).
     pub fn new(section: &WheelSection, h_m: f64) -> Result<Self, WheelError> {
         let (cdt, excluded) = refined_triangulation(section, h_m)?;
-        let (mut nodes, tris) = corner_triangles(&cdt, &excluded)?;
-        let elements = add_midside_nodes(&mut nodes, &tris);
+        let CornerMesh {
+            mut nodes,
+            triangles,
+        } = corner_triangles(&cdt, &excluded)?;
+        let elements = add_midside_nodes(&mut nodes, &triangles);
         let boundary = boundary_edges(section, &nodes, &elements)?;
         Ok(Self {
             nodes,
