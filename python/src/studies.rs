@@ -248,26 +248,8 @@ fn columns<'py>(
         match &o.result {
             Ok(fs) => {
                 for f in fs {
-                    let m = &f.metrics;
-                    let nan = |v: Option<f64>| v.unwrap_or(f64::NAN);
-                    row(
-                        f.model.name(),
-                        [
-                            m.peak_contact_force_n,
-                            m.min_contact_force_n,
-                            m.contact_loss_duration_s,
-                            m.peak_rail_acceleration_m_s2,
-                            f.overall_force_db,
-                            f.overall_acceleration_db,
-                            nan(f.track_lwa_db),
-                            nan(f.sel_db),
-                            nan(f.lafmax_db),
-                            nan(f.baseline_sel_db),
-                            nan(f.baseline_lafmax_db),
-                        ],
-                        true,
-                        "",
-                    );
+                    let values = f.column_values().map(|v| v.unwrap_or(f64::NAN));
+                    row(f.model.name(), values, true, "");
                 }
             }
             Err(error) => {
