@@ -105,11 +105,70 @@ fn contact_err(context: &str) -> impl FnOnce(ContactError) -> StaticContactError
     }
 }
 
-/// The static contact of `scenario` for `request`.
+/// The static contact of `scenario` for `request`: the request checked
+/// ([`check_request`]), the wheel turned and its first touch found, then the Hertz points
+/// ([`hertz_curve`]) and the non-Hertz solves ([`nonhertz_curve`]); the pressure field is the
+/// non-Hertz one at the largest approach when it ran, else the Hertz ellipse's.
 pub fn static_contact(
     scenario: &Scenario,
     request: &StaticContactRequest,
 ) -> Result<StaticContact, StaticContactError> {
+    check_request(request)?;
+    let hertz = hertz_contact(scenario).map_err(contact_err("Hertz constants"))?;
+    if request.nonhertz {
+        let (a_m, b_m) = hertz.semi_axes_m(scenario.vehicle.static_load_n);
+        scenario.check_contact_size(a_m, b_m)?;
+    }
+    let geometry =
+        ContactGeometry::from_scenario(scenario).map_err(StaticContactError::Geometry)?;
+    let profile = RotatedWheel::from_flat_angle(&geometry, request.wheel_angle_rad);
+    let window = SearchWindow {
+        half_length_m: scenario.contact.nonhertz.search_half_length_m,
+        half_width_m: scenario.contact.nonhertz.search_half_width_m,
+    };
+    let h_min = first_touch(&profile, &window)
+        .map_err(contact_err("first touch (min h over the search window)"))?
+        .h_m;
+    let mut curve = Vec::new();
+    let largest = request.approaches_m.iter().copied().fold(0.0, f64::max);
+    let mut field: Option<(PressureField, &'static str)> = None;
+    if request.hertz {
+        curve.extend(hertz_curve(&hertz, &request.approaches_m));
+        let f = hertz.force_n(largest);
+        field = Some((
+            hertz_field(
+                &hertz,
+                f,
+                scenario.contact.nonhertz.element_length_m,
+                scenario.contact.nonhertz.element_width_m,
+            ),
+            "Hertz",
+        ));
+    }
+    if request.nonhertz {
+        let (points, pressure) =
+            nonhertz_curve(scenario, &profile, h_min, &request.approaches_m, largest)?;
+        curve.extend(points);
+        if let Some(p) = pressure {
+            field = Some((p, "non-Hertz"));
+        }
+    }
+    let (pressure, pressure_model) = match field {
+        Some((p, m)) => (Some(p), m),
+        None => (None, ""),
+    };
+    Ok(StaticContact {
+        curve,
+        pressure,
+        pressure_model,
+        pressure_approach_m: largest,
+        first_touch_h_m: h_min,
+    })
+}
+
+/// A request names at least one model, at least one approach (each finite and >= 0) and a
+/// finite wheel angle; else [`StaticContactError::Request`] says which and what was expected.
+fn check_request(request: &StaticContactRequest) -> Result<(), StaticContactError> {
     let bad = |m: String| Err(StaticContactError::Request(m));
     if !(request.hertz || request.nonhertz) {
         return bad("no contact model: expected hertz, nonhertz or both".into());
@@ -131,32 +190,21 @@ pub fn static_contact(
             request.wheel_angle_rad
         ));
     }
-    let hertz = hertz_contact(scenario).map_err(contact_err("Hertz constants"))?;
-    if request.nonhertz {
-        let (a_m, b_m) = hertz.semi_axes_m(scenario.vehicle.static_load_n);
-        scenario.check_contact_size(a_m, b_m)?;
-    }
-    let geometry =
-        ContactGeometry::from_scenario(scenario).map_err(StaticContactError::Geometry)?;
-    let profile = RotatedWheel::from_flat_angle(&geometry, request.wheel_angle_rad);
-    let window = SearchWindow {
-        half_length_m: scenario.contact.nonhertz.search_half_length_m,
-        half_width_m: scenario.contact.nonhertz.search_half_width_m,
-    };
-    let h_min = first_touch(&profile, &window)
-        .map_err(contact_err("first touch (min h over the search window)"))?
-        .h_m;
-    let mut curve = Vec::new();
-    let largest = request.approaches_m.iter().copied().fold(0.0, f64::max);
-    let mut field: Option<(PressureField, &'static str)> = None;
-    if request.hertz {
-        for &delta in &request.approaches_m {
+    Ok(())
+}
+
+/// The Hertz points: at each approach delta the force F = K_H delta^(3/2), the ellipse's
+/// semi-axes, area and peak pressure (paper eq. 10).
+fn hertz_curve(hertz: &HertzContact, approaches_m: &[f64]) -> Vec<CurvePoint> {
+    approaches_m
+        .iter()
+        .map(|&delta| {
             let t = Instant::now();
             let force_n = hertz.force_n(delta);
             let (a, b) = hertz.semi_axes_m(force_n);
             let p0 = hertz.peak_pressure_pa(force_n);
             let solve_ms = t.elapsed().as_secs_f64() * 1e3;
-            curve.push(CurvePoint {
+            CurvePoint {
                 model: "hertz",
                 approach_m: delta,
                 force_n,
@@ -169,63 +217,51 @@ pub fn static_contact(
                 elements: 0,
                 iterations: 0,
                 solve_ms,
-            });
-        }
-        let f = hertz.force_n(largest);
-        field = Some((
-            hertz_field(
-                &hertz,
-                f,
-                scenario.contact.nonhertz.element_length_m,
-                scenario.contact.nonhertz.element_width_m,
-            ),
-            "Hertz",
-        ));
-    }
-    if request.nonhertz {
-        let mut solver = nonhertz_solver(scenario).map_err(contact_err("non-Hertz solver"))?;
-        let mut best: Option<ContactSolution> = None;
-        for &delta in &request.approaches_m {
-            solver.set_keep_pressure(delta == largest);
-            let t = Instant::now();
-            let context = format!("non-Hertz solve at approach {} um", delta * 1e6);
-            let s = solver
-                .solve_approach(&profile, h_min + delta)
-                .map_err(contact_err(&context))?;
-            let solve_ms = t.elapsed().as_secs_f64() * 1e3;
-            curve.push(CurvePoint {
-                model: "nonhertz",
-                approach_m: delta,
-                force_n: s.force_n,
-                area_m2: s.area_m2,
-                max_pressure_pa: s.max_pressure_pa,
-                x_min_m: s.x_min_m,
-                x_max_m: s.x_max_m,
-                y_min_m: s.y_min_m,
-                y_max_m: s.y_max_m,
-                elements: s.elements,
-                iterations: s.iterations,
-                solve_ms,
-            });
-            if delta == largest {
-                best = Some(s);
             }
-        }
-        if let Some(p) = best.and_then(|s| s.pressure) {
-            field = Some((p, "non-Hertz"));
+        })
+        .collect()
+}
+
+/// The non-Hertz points: one influence-coefficient solve per approach, in the order given and
+/// by one solver, with the rigid approach `h_min` + delta (`h_min` the first touch); with the
+/// pressure field of the `largest` approach.
+fn nonhertz_curve(
+    scenario: &Scenario,
+    profile: &RotatedWheel,
+    h_min: f64,
+    approaches_m: &[f64],
+    largest: f64,
+) -> Result<(Vec<CurvePoint>, Option<PressureField>), StaticContactError> {
+    let mut solver = nonhertz_solver(scenario).map_err(contact_err("non-Hertz solver"))?;
+    let mut best: Option<ContactSolution> = None;
+    let mut curve = Vec::with_capacity(approaches_m.len());
+    for &delta in approaches_m {
+        solver.set_keep_pressure(delta == largest);
+        let t = Instant::now();
+        let context = format!("non-Hertz solve at approach {} um", delta * 1e6);
+        let s = solver
+            .solve_approach(profile, h_min + delta)
+            .map_err(contact_err(&context))?;
+        let solve_ms = t.elapsed().as_secs_f64() * 1e3;
+        curve.push(CurvePoint {
+            model: "nonhertz",
+            approach_m: delta,
+            force_n: s.force_n,
+            area_m2: s.area_m2,
+            max_pressure_pa: s.max_pressure_pa,
+            x_min_m: s.x_min_m,
+            x_max_m: s.x_max_m,
+            y_min_m: s.y_min_m,
+            y_max_m: s.y_max_m,
+            elements: s.elements,
+            iterations: s.iterations,
+            solve_ms,
+        });
+        if delta == largest {
+            best = Some(s);
         }
     }
-    let (pressure, pressure_model) = match field {
-        Some((p, m)) => (Some(p), m),
-        None => (None, ""),
-    };
-    Ok(StaticContact {
-        curve,
-        pressure,
-        pressure_model,
-        pressure_approach_m: largest,
-        first_touch_h_m: h_min,
-    })
+    Ok((curve, best.and_then(|s| s.pressure)))
 }
 
 /// The Hertz pressure p0 sqrt(1 - x^2/a^2 - y^2/b^2) (paper eq. 10's ellipse) at the element
