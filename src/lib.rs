@@ -41,6 +41,7 @@ pub mod bem;
 mod cache_bytes;
 pub mod contact;
 pub mod dir_lock;
+pub mod disk_cache;
 pub mod error;
 pub mod fft_len;
 pub mod geometry;

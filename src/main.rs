@@ -148,7 +148,7 @@ enum Command {
         after_help = "Writes: DIR/sweep.csv, DIR/sweep.png, DIR/sweep.svg, DIR/sweep.json (the sweep's identity), DIR/results/case-NNNNNN.json (one per finished case), and with --keep-cases DIR/cases/case-NNNNNN/ (each case's run files).\n\nExamples:\n  railimpact sweep examples/speeds.toml --out speeds --jobs 2\n  railimpact sweep study.toml --shard 0/4 --out shard0\n  railimpact sweep merge shard0 shard1 shard2 shard3 --out study"
     )]
     Sweep(SweepArgs),
-    /// The on-disk cache of modal bases.
+    /// The on-disk cache (modal bases, wheel radiation, noise stages).
     Cache {
         #[command(subcommand)]
         action: CacheAction,
@@ -202,13 +202,13 @@ enum SweepCommand {
 
 #[derive(Subcommand)]
 enum CacheAction {
-    /// Print the cache directory and the scenario's cache file.
+    /// Print the cache directory and the scenario's cache files.
     #[command(after_help = "Writes no file.\n\nExample:\n  railimpact cache path my.toml")]
     Path {
         /// Scenario file; the built-in default when omitted.
         scenario: Option<PathBuf>,
     },
-    /// Remove every cached modal basis (modes-*.bin) from the cache directory.
+    /// Remove every cache file (modes-, wheel-modes-, wheel-radiation-, noise-stage-*.bin).
     #[command(
         after_help = "Writes no file (removes the cache files).\n\nExample:\n  railimpact cache clear"
     )]

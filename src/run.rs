@@ -10,12 +10,13 @@
 //! the same on a prepared scenario, with a progress callback, for callers that reuse the
 //! preparation (e.g. a sweep sharing one track stage). Nothing here writes a file, and the only
 //! files read are those the scenario names (a measured map, a roughness spectrum) and, when
-//! [`RunOptions::modal_cache`] allows it (not by default), the modal cache: the command line
-//! writes every output file from [`Results`].
+//! [`RunOptions::modal_cache`] allows it (not by default), the cache (the modal bases, the
+//! wheel's radiation, the noise stage: `crate::disk_cache`): the command line writes every
+//! output file from [`Results`].
 
 mod specs;
 
-pub use specs::{noise_params, noise_spec, noise_stage_key, passby_params};
+pub use specs::{noise_params, noise_spec, noise_stage, noise_stage_key, passby_params};
 
 use crate::Scenario;
 use crate::interaction::{History, RunMetrics, TrackPath, Wheel, eq14_force_n};
@@ -34,8 +35,8 @@ use crate::signal::{
 };
 use crate::simulation::{ContactModel, Prepared, SimulationError, StageTimings, baseline_scenario};
 use crate::track::{CacheStatus, ModalCache};
-use crate::wheel::radiation::{RadiationCacheStatus, WheelRadiation};
-use crate::wheel::{WheelCacheStatus, WheelMode};
+use crate::wheel::WheelMode;
+use crate::wheel::radiation::WheelRadiation;
 use rayon::prelude::*;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -62,8 +63,9 @@ pub struct RunOptions {
     /// Force reference in N for the force levels, overriding `signal.force_reference_n`
     /// (e.g. 1e-6 N for ISO 1683).
     pub force_reference_n: Option<f64>,
-    /// Where the modal basis may be cached: [`ModalCache::Off`] by default (the run reads
-    /// and writes no file); [`ModalCache::FromScenario`] as the command line (the scenario's
+    /// Where the modal bases, the wheel's radiation and the noise stage may be cached
+    /// (`crate::disk_cache`): [`ModalCache::Off`] by default (the run reads and writes no
+    /// file); [`ModalCache::FromScenario`] as the command line (the scenario's
     /// `modes.cache` and `modes.cache_dir`, else the user's cache directory), or
     /// [`ModalCache::Dir`].
     pub modal_cache: ModalCache,
@@ -321,7 +323,7 @@ pub struct WheelRunInfo {
     /// n >= 1; modes without participation at the contact have none).
     pub state_mode: Vec<usize>,
     /// Where the modal basis came from.
-    pub cache: WheelCacheStatus,
+    pub cache: CacheStatus,
 }
 
 impl WheelRunInfo {
@@ -369,7 +371,11 @@ pub struct Results {
     pub cache: CacheStatus,
     /// Where the flexible wheel's radiation (docs/wheel-noise.md) came from; `None` for the
     /// rigid wheel or without the noise stage. Its time is part of the noise stage's.
-    pub wheel_radiation_cache: Option<RadiationCacheStatus>,
+    pub wheel_radiation_cache: Option<CacheStatus>,
+    /// Where the noise stage (the field track's transfer, [`NoiseStage`]) came from; `None`
+    /// without the noise stage. A stage shared by several runs
+    /// ([`Prepared::run_on_sharing_noise`]) reports how it was obtained.
+    pub noise_stage_cache: Option<CacheStatus>,
     /// Valid but doubtful combinations of keys (docs/scenario.md, "Consistency rules").
     pub warnings: Vec<ScenarioWarning>,
     /// The noise stage's settings, when it ran.
@@ -460,8 +466,8 @@ impl<'a> From<&'a History> for ModelHistory<'a> {
 
 /// Run `scenario` with `options`: prepare, simulate every requested model (in parallel when
 /// two), analyse. The options and the scenario ([`Scenario::validate`]) are checked before any
-/// work; the modal basis is cached as [`RunOptions::modal_cache`] says (by default it is
-/// computed and no file is touched).
+/// work; the modal bases and the noise stage are cached as [`RunOptions::modal_cache`] says
+/// (by default they are computed and no file is touched).
 pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<Results, RunError> {
     options.signal_config(scenario)?;
     Prepared::new(scenario.clone(), &options.modal_cache)?.run(options, &|_, _| {})
@@ -641,6 +647,7 @@ impl Prepared {
                 field_track_dofs: st.track_dofs,
             }),
             wheel_radiation_cache: sim.radiation.as_ref().map(|(_, c)| c.clone()),
+            noise_stage_cache: stage.map(|st| st.cache_status().clone()),
             roughness,
             passby: None,
             wheel: self.wheel_stage().map(|w| WheelRunInfo {
@@ -696,7 +703,7 @@ impl Prepared {
                     || {
                         let t = Instant::now();
                         let stage = build_stage
-                            .then(|| NoiseStage::new(&noise_spec(s)))
+                            .then(|| noise_stage(s, &options.modal_cache))
                             .transpose();
                         let stage_s = t.elapsed().as_secs_f64();
                         // The flexible wheel's radiation (cached with its modal basis).
@@ -787,7 +794,7 @@ struct Simulated {
     noise_stage: Option<NoiseStage>,
     noise_stage_s: f64,
     /// The flexible wheel's radiation and where it came from (with the noise stage).
-    radiation: Option<(WheelRadiation, RadiationCacheStatus)>,
+    radiation: Option<(WheelRadiation, CacheStatus)>,
     radiation_s: f64,
     baseline_histories: Vec<History>,
 }
@@ -918,7 +925,7 @@ mod tests {
             mass_kg: 300.0,
             modes: vec![mode(400.0, 2), mode(900.0, 0), mode(1500.0, 3)],
             state_mode: vec![0, 0, 1],
-            cache: WheelCacheStatus::Disabled,
+            cache: CacheStatus::Disabled,
         };
         let (a, b) = (0.3, -0.02);
         let n = 64;

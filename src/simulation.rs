@@ -39,7 +39,7 @@ use crate::kinematics::RunLayout;
 use crate::scenario::WheelModelKind;
 use crate::scenario::{ScenarioError, ScenarioWarning};
 use crate::track::{CacheStatus, ModalBasis, ModalCache, TrackError, TrackModel};
-use crate::wheel::{WheelCacheStatus, WheelError, WheelModalBasis, WheelSpec};
+use crate::wheel::{WheelError, WheelModalBasis, WheelSpec};
 use serde::Serialize;
 use sha2::{Digest, Sha256};
 use std::sync::Arc;
@@ -260,7 +260,7 @@ impl TrackStage {
 /// between scenarios with the same [`wheel_key`] (the baseline, a sweep over speed or flat).
 pub struct WheelStage {
     basis: WheelModalBasis,
-    cache: WheelCacheStatus,
+    cache: CacheStatus,
     modes: WheelModes,
     key: String,
     seconds: f64,
@@ -303,7 +303,7 @@ impl WheelStage {
     }
 
     /// Whether the basis came from the cache.
-    pub fn cache_status(&self) -> &WheelCacheStatus {
+    pub fn cache_status(&self) -> &CacheStatus {
         &self.cache
     }
 

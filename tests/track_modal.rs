@@ -5,7 +5,7 @@
 use faer::c64;
 use railimpact::Scenario;
 use railimpact::simulation::{track_cache_key, track_spec};
-use railimpact::track::{CacheStatus, ModalBasis, TrackModel, cache, receptance_direct};
+use railimpact::track::{CacheStatus, ModalBasis, TrackModel, receptance_direct};
 
 fn small_scenario(cache_dir: &str) -> Scenario {
     let mut s = Scenario::default();
@@ -155,7 +155,7 @@ fn modal_cache_round_trip_and_corruption() {
     assert_ne!(track_cache_key(&other), key);
     let (_, st4) = ModalBasis::load_or_compute(&track, f_max, &key, None).expect("bypass");
     assert_eq!(st4, CacheStatus::Disabled);
-    assert_eq!(cache::clear(dir.path()).expect("clear"), 1);
+    assert_eq!(railimpact::disk_cache::clear(dir.path()).expect("clear"), 1);
     assert!(!path.exists());
 }
 

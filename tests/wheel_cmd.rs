@@ -193,11 +193,11 @@ fn cache_round_trips_bit_for_bit_and_rejects_corrupt_files() {
     let spec = WheelSpec::from_scenario(&s).unwrap();
     let (a, st) = WheelModalBasis::load_or_compute(&spec, Some(tmp.path())).unwrap();
     assert!(
-        matches!(st, railimpact::wheel::WheelCacheStatus::Stored(_)),
+        matches!(st, railimpact::disk_cache::CacheStatus::Stored(_)),
         "{st}"
     );
     let (b, st) = WheelModalBasis::load_or_compute(&spec, Some(tmp.path())).unwrap();
-    let railimpact::wheel::WheelCacheStatus::Hit(path) = st else {
+    let railimpact::disk_cache::CacheStatus::Hit(path) = st else {
         panic!("{st}")
     };
     assert_eq!(a, b);
@@ -207,7 +207,7 @@ fn cache_round_trips_bit_for_bit_and_rejects_corrupt_files() {
     std::fs::write(&path, &bytes).unwrap();
     let (c, st) = WheelModalBasis::load_or_compute(&spec, Some(tmp.path())).unwrap();
     assert!(
-        matches!(st, railimpact::wheel::WheelCacheStatus::Replaced(_, ref why) if why.contains("checksum")),
+        matches!(st, railimpact::disk_cache::CacheStatus::Replaced(_, ref why) if why.contains("checksum")),
         "{st}"
     );
     assert_eq!(a, c);
@@ -216,7 +216,7 @@ fn cache_round_trips_bit_for_bit_and_rejects_corrupt_files() {
     let spec2 = WheelSpec::from_scenario(&s).unwrap();
     let (d, st) = WheelModalBasis::load_or_compute(&spec2, Some(tmp.path())).unwrap();
     assert!(
-        matches!(st, railimpact::wheel::WheelCacheStatus::Hit(_)),
+        matches!(st, railimpact::disk_cache::CacheStatus::Hit(_)),
         "{st}"
     );
     assert!(
@@ -226,7 +226,7 @@ fn cache_round_trips_bit_for_bit_and_rejects_corrupt_files() {
             .all(|m| m.damping_ratio == 2e-4)
     );
     // `railimpact cache clear` removes the wheel's file with the track's.
-    assert_eq!(railimpact::track::cache::clear(tmp.path()).unwrap(), 1);
+    assert_eq!(railimpact::disk_cache::clear(tmp.path()).unwrap(), 1);
     assert!(!path.exists());
 }
 

@@ -4,10 +4,11 @@
 use faer::c64;
 use railimpact::Scenario;
 use railimpact::bem::{Air, BemOptions, HarmonicLoad, NormalVelocity, RadiationSolver};
+use railimpact::disk_cache::CacheStatus;
 use railimpact::interaction::{ContactMode, WheelModes};
 use railimpact::noise::wheel_power::wheel_band_power;
 use railimpact::signal::bands::bands_between;
-use railimpact::wheel::radiation::{RadiationCacheStatus, WheelRadiation, wheel_generator};
+use railimpact::wheel::radiation::{WheelRadiation, wheel_generator};
 use railimpact::wheel::{ModeFamily, WheelModalBasis, WheelSpec};
 use std::f64::consts::PI;
 
@@ -233,12 +234,12 @@ fn radiation_cache_round_trip_and_corruption() {
     let f = [400.0, 2000.0];
     let (a, s1) =
         WheelRadiation::load_or_compute(&b, air(), BemOptions::default(), &f, cfg).unwrap();
-    let RadiationCacheStatus::Stored(path) = s1 else {
+    let CacheStatus::Stored(path) = s1 else {
         panic!("{s1}")
     };
     let (c, s2) =
         WheelRadiation::load_or_compute(&b, air(), BemOptions::default(), &f, cfg).unwrap();
-    assert!(matches!(s2, RadiationCacheStatus::Hit(_)), "{s2}");
+    assert!(matches!(s2, CacheStatus::Hit(_)), "{s2}");
     assert_eq!(a, c);
     let mut bytes = std::fs::read(&path).unwrap();
     let mid = bytes.len() / 2;
@@ -247,12 +248,12 @@ fn radiation_cache_round_trip_and_corruption() {
     let (d, s3) =
         WheelRadiation::load_or_compute(&b, air(), BemOptions::default(), &f, cfg).unwrap();
     assert!(
-        matches!(s3, RadiationCacheStatus::Replaced(_, ref why) if why.contains("checksum")),
+        matches!(s3, CacheStatus::Replaced(_, ref why) if why.contains("checksum")),
         "{s3}"
     );
     assert_eq!(a, d);
     // Another frequency list is another key.
     let (_, s4) =
         WheelRadiation::load_or_compute(&b, air(), BemOptions::default(), &[400.0], cfg).unwrap();
-    assert!(matches!(s4, RadiationCacheStatus::Stored(_)), "{s4}");
+    assert!(matches!(s4, CacheStatus::Stored(_)), "{s4}");
 }

@@ -1,10 +1,14 @@
-//! `railimpact cache` (where the modal cache is, clear it) and `railimpact modes` (compute or
-//! load the complex modal basis of the track and write its eigenvalues).
+//! `railimpact cache` (where the cache is, clear it: the modal bases, the wheel's radiation and
+//! the noise stages, `crate::disk_cache`) and `railimpact modes` (compute or load the complex
+//! modal basis of the track and write its eigenvalues).
 
 use crate::Scenario;
 use crate::atomic::{OutputSet, write_atomic};
+use crate::disk_cache::clear;
+use crate::noise::stage_cache::stage_cache_file;
+use crate::run::noise_spec;
 use crate::simulation::{track_cache_key, track_spec};
-use crate::track::cache::{cache_dir, cache_file, clear};
+use crate::track::cache::{cache_dir, cache_file};
 use crate::track::{CacheStatus, ModalBasis, ModalCache, TrackModel};
 use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
@@ -23,24 +27,34 @@ pub fn scenario_for_modes(path: Option<&Path>, no_cache: bool) -> Result<Scenari
     Ok(s)
 }
 
-/// The cache directory and this scenario's cache file, as text for `railimpact cache path`.
+/// The cache directory and this scenario's cache files (the track's modal basis and, with
+/// `[noise] enabled`, the noise stage), as text for `railimpact cache path`.
 pub fn path(scenario: Option<&Path>) -> Result<String> {
     let s = scenario_for_modes(scenario, false)?;
     let dir = cache_dir(&s.modes).context("no cache directory: set modes.cache_dir or HOME")?;
-    Ok(format!(
+    let mut text = format!(
         "cache directory: {}\nthis scenario's modal basis: {}\n",
         dir.display(),
         cache_file(&dir, &track_cache_key(&s)).display()
-    ))
+    );
+    if s.noise.enabled {
+        let stage = stage_cache_file(&dir, &noise_spec(&s));
+        text.push_str(&format!(
+            "this scenario's noise stage: {}\n",
+            stage.display()
+        ));
+    }
+    Ok(text)
 }
 
-/// Remove all cached modal bases from the cache directory of the scenario; returns a message.
+/// Remove every cache file (modal bases, wheel radiation, noise stages) from the cache
+/// directory of the scenario; returns a message.
 pub fn clear_cache(scenario: Option<&Path>) -> Result<String> {
     let s = scenario_for_modes(scenario, false)?;
     let dir = cache_dir(&s.modes).context("no cache directory: set modes.cache_dir or HOME")?;
     let n = clear(&dir)?;
     Ok(format!(
-        "removed {n} cached modal basis file(s) from {}\n",
+        "removed {n} cache file(s) (modal bases, wheel radiation, noise stages) from {}\n",
         dir.display()
     ))
 }

@@ -263,8 +263,12 @@ fn report(results: &Results, summary: &Summary, dir: &Path, files: Vec<String>) 
         output_dir: dir,
         files: &files,
     });
+    let noise_stage = match &summary.run.noise_stage_cache {
+        Some(c) => format!("; noise stage: {c}"),
+        None => String::new(),
+    };
     format!(
-        "railimpact run: {} ({} modes: {})\n{table}",
+        "railimpact run: {} ({} modes: {}{noise_stage})\n{table}",
         summary.scenario, summary.run.modes, summary.run.modal_cache
     )
 }

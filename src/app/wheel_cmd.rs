@@ -5,9 +5,10 @@
 
 use crate::Scenario;
 use crate::atomic::{OutputSet, write_atomic};
+use crate::disk_cache::CacheStatus;
 use crate::output::plot::{Axis, LineChart, Series};
 use crate::output::wheel_plots::{mesh_picture, mode_shape_chart};
-use crate::wheel::{ModeFamily, WheelCacheStatus, WheelModalBasis, WheelSpec};
+use crate::wheel::{ModeFamily, WheelModalBasis, WheelSpec};
 use anyhow::{Context, Result};
 use faer::c64;
 use std::f64::consts::PI;
@@ -39,7 +40,7 @@ pub struct WheelReport {
     /// The rigid-body mass in series (vehicle.wheel_mass_kg) in kg.
     pub rigid_mass_kg: f64,
     /// Cache status.
-    pub cache: WheelCacheStatus,
+    pub cache: CacheStatus,
     /// Time to get the basis (computed or read).
     pub elapsed: Duration,
 }

@@ -13,7 +13,8 @@
 //! - [`wavenumber`]: rail power from its field, 2.5D wavenumber form or "2d" form;
 //! - [`equivalent_roughness`]: the roughness met by the wheel and the equivalent roughness
 //!   F (alpha_R + alpha_W + alpha_C) of a contact force, in the noise bands;
-//! - [`wheel_power`]: the flexible wheel's band power from its modal velocities.
+//! - [`wheel_power`]: the flexible wheel's band power from its modal velocities;
+//! - [`stage_cache`]: the force-independent [`NoiseStage`] on disk, beside the modal bases.
 //!
 //! The field is computed on a track of at least [`FIELD_TRACK_LENGTH_M`] (the scenario's
 //! track lengthened, same rail, supports, mesh and absorbing zones): on the 39.6 m default the
@@ -34,9 +35,11 @@ pub mod field;
 pub mod moving;
 pub mod radiation;
 pub mod radiators;
+pub mod stage_cache;
 pub mod wavenumber;
 pub mod wheel_power;
 
+use crate::disk_cache::CacheStatus;
 use crate::error::InvalidValue;
 use crate::scenario::RailRadiation;
 use crate::signal::bands::bands_between;
@@ -196,12 +199,15 @@ pub struct NoiseStage {
     pub transfer: TrackTransfer,
     /// The transfer of the moving load (quadratic forms over the load nodes).
     pub moving: MovingTransfer,
+    /// Where the stage came from ([`NoiseStage::load_or_compute`]).
+    cache: CacheStatus,
 }
 
 impl NoiseStage {
     /// Build the field track of `spec` and solve it: the load nodes of the wheel's path, the
     /// solve frequencies (refined adaptively) and, per frequency, the track's response to a
-    /// unit force at each node ([`TrackTransfer::compute_with_moving`]).
+    /// unit force at each node ([`TrackTransfer::compute_with_moving`]). No file is read or
+    /// written; [`NoiseStage::load_or_compute`] uses the on-disk cache.
     pub fn new(spec: &NoiseSpec) -> Result<Self, NoiseError> {
         let track = TrackModel::new(&spec.track)?;
         let params = &spec.params;
@@ -228,7 +234,14 @@ impl NoiseStage {
             track_dofs: track.n_dof(),
             transfer,
             moving,
+            cache: CacheStatus::Disabled,
         })
+    }
+
+    /// Where the stage came from: [`CacheStatus::Disabled`] when built by [`NoiseStage::new`],
+    /// else what [`NoiseStage::load_or_compute`] did with the cache file.
+    pub fn cache_status(&self) -> &CacheStatus {
+        &self.cache
     }
 
     /// What the stage was built from.

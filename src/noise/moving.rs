@@ -179,19 +179,20 @@ pub struct MovingGeometry {
     /// The load nodes.
     pub nodes: LoadNodes,
     /// Rail samples for the radiation sums ([`SAMPLE_SPACING_M`] apart).
-    points: Vec<RailPoint>,
+    pub(super) points: Vec<RailPoint>,
     /// Sample index ranges: left `..zone.0`, zone `zone.0..zone.1`, right `zone.1..`.
-    zone: (usize, usize),
+    pub(super) zone: (usize, usize),
     /// First and last zone DOF (n_L's deflection, n_R's rotation).
-    i0: usize,
-    i1: usize,
+    pub(super) i0: usize,
+    pub(super) i1: usize,
     /// Region of every stored field position (every [`FIELD_STRIDE`]-th sample).
     pub rail_region: Vec<Region>,
     /// Region of every sleeper.
     pub sleeper_region: Vec<Region>,
-    sleeper_dofs: Vec<usize>,
+    /// The sleepers' DOFs.
+    pub(super) sleeper_dofs: Vec<usize>,
     /// The load nodes' unit forces on the zone DOFs (local index, weight) per node.
-    zone_forces: Vec<Vec<(usize, f64)>>,
+    pub(super) zone_forces: Vec<Vec<(usize, f64)>>,
 }
 
 impl MovingGeometry {

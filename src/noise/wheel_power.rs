@@ -35,6 +35,7 @@
 use super::field::solve_frequencies_hz;
 use super::{NoiseError, NoiseParams};
 use crate::bem::{Air, BemOptions};
+use crate::disk_cache::CacheStatus as RadiationCacheStatus;
 use crate::error::InvalidValue;
 use crate::fft_len::smooth_even_len;
 use crate::interaction::wheel_modes::{Member, WheelModes};
@@ -42,7 +43,6 @@ use crate::signal::ThirdOctaveBand;
 use crate::signal::analysis::MIN_BINS_PER_BAND;
 use crate::signal::bands::bands_between;
 use crate::signal::weighting::a_weighting_db;
-use crate::wheel::radiation::RadiationCacheStatus;
 use crate::wheel::radiation::WheelRadiation;
 use crate::wheel::{ModeFamily, WheelModalBasis};
 use faer::c64;

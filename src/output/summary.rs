@@ -565,6 +565,9 @@ pub(crate) struct RunInfo {
     track_dofs: usize,
     pub(crate) modes: usize,
     pub(crate) modal_cache: String,
+    /// Where the noise stage came from (with `[noise] enabled`), as `modal_cache`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(crate) noise_stage_cache: Option<String>,
 }
 
 impl Summary {
@@ -631,6 +634,7 @@ impl Summary {
                 track_dofs: results.track_dofs,
                 modes: results.modes,
                 modal_cache: results.cache.to_string(),
+                noise_stage_cache: results.noise_stage_cache.as_ref().map(|c| c.to_string()),
             },
         }
     }

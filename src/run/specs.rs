@@ -5,12 +5,13 @@
 use crate::Scenario;
 use crate::noise::field::SOLVES_PER_BAND;
 use crate::noise::moving::LOAD_NODES_PER_BAY;
-use crate::noise::{FIELD_TRACK_LENGTH_M, NoiseParams, NoiseSpec};
+use crate::noise::{FIELD_TRACK_LENGTH_M, NoiseError, NoiseParams, NoiseSpec, NoiseStage};
 use crate::passby::synthesis::PassByGeometry;
 use crate::passby::track::MAX_STEP_S;
 use crate::passby::{AcousticMedium, FarSide, Ground, PassByParams};
 use crate::scenario::{self, GroundKind};
 use crate::simulation::{run_layout, track_spec};
+use crate::track::ModalCache;
 
 /// The noise parameters of `s`: the `[noise]` section, the impact position
 /// `simulation.flat_impact_position_m` (the anchor of the load nodes), the wheel's path over
@@ -44,6 +45,13 @@ pub fn noise_spec(s: &Scenario) -> NoiseSpec {
         noise_params(s),
         SOLVES_PER_BAND,
     )
+}
+
+/// The noise stage of [`noise_spec`] of `s`, read from or stored in the directory `cache`
+/// names ([`ModalCache::directory`], as the modal bases; [`ModalCache::Off`] touches no file),
+/// else built ([`NoiseStage::load_or_compute`]).
+pub fn noise_stage(s: &Scenario, cache: &ModalCache) -> Result<NoiseStage, NoiseError> {
+    NoiseStage::load_or_compute(&noise_spec(s), cache.directory(&s.modes).as_deref())
 }
 
 /// [`noise_spec`] of `s` as a key (its JSON): runs whose scenarios have the same key can share

@@ -19,7 +19,7 @@ use super::{Case, Sweep};
 use crate::Scenario;
 use crate::interaction::{RunMetrics, TrackPath};
 use crate::noise::{NoiseError, NoiseStage};
-use crate::run::{Results, RunError, RunOptions, noise_spec, noise_stage_key};
+use crate::run::{Results, RunError, RunOptions, noise_stage, noise_stage_key};
 use crate::simulation::{
     ContactModel, GeometryStage, Prepared, SimulationError, TrackStage, WheelStage, geometry_key,
     path_range_m, run_layout, track_cache_key, wheel_key,
@@ -252,8 +252,7 @@ impl SharedStages {
                 noise
                     .into_par_iter()
                     .map(|(key, s)| {
-                        let n = NoiseStage::new(&noise_spec(&s))
-                            .map_err(|e| CaseError::Noise(Arc::new(e)));
+                        let n = noise_stage(&s, cache).map_err(|e| CaseError::Noise(Arc::new(e)));
                         (key, n)
                     })
                     .collect()

@@ -3,8 +3,8 @@
 //! Key: SHA-256 of a format version and the JSON of what defines the track and its modes
 //! (the [`TrackSpec`]'s `rail`, `support`, `mesh`, and `modes.max_frequency_hz`). File `modes-<key>.bin` in the cache
 //! directory: a little-endian binary with the exact f64 bits (header, undamped frequencies, one
-//! member of each conjugate mode pair and the real modes), closed by the SHA-256 of everything
-//! before it. A file that is truncated, fails the checksum, or belongs to another key or mesh
+//! member of each conjugate mode pair and the real modes), closed by the checksum of
+//! `crate::cache_bytes`. A file that is truncated, fails the checksum, or belongs to another key or mesh
 //! is recomputed and overwritten, never trusted.
 
 use super::TrackError;
@@ -12,14 +12,16 @@ use super::assembly::TrackModel;
 use super::modal::ModalBasis;
 use super::spec::TrackSpec;
 use crate::cache_bytes::{Header, Reader, Writer};
+pub use crate::disk_cache::CacheStatus;
+use crate::disk_cache::{CacheKind, load_or_compute};
 use crate::scenario::ModesConfig;
 use faer::{Mat, c64};
 use sha2::{Digest, Sha256};
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
-/// Version of the cache file layout and of the modal algorithm; bump on any change.
-pub const FORMAT_VERSION: u32 = 2;
+/// Version of the cache file layout and of the modal algorithm; bump on any change (3: the
+/// XXH3-128 checksum of `crate::cache_bytes`).
+pub const FORMAT_VERSION: u32 = 3;
 const MAGIC: &[u8; 8] = b"RIMODES\0";
 
 /// Where the modal basis of a run may be cached: a choice of the caller (the library's
@@ -46,38 +48,6 @@ impl ModalCache {
             Self::Off => None,
             Self::FromScenario => modes.cache.then(|| cache_dir(modes)).flatten(),
             Self::Dir(d) => Some(d.clone()),
-        }
-    }
-}
-
-/// What happened with the cache for one request.
-#[derive(Debug, Clone, PartialEq)]
-#[non_exhaustive]
-pub enum CacheStatus {
-    /// No cache directory ([`ModalCache::Off`], `modes.cache = false`, `--no-cache`, or no
-    /// home directory): the modes were computed and no file touched.
-    Disabled,
-    /// Loaded from this file.
-    Hit(PathBuf),
-    /// Not in the cache: computed and stored in this file.
-    Stored(PathBuf),
-    /// The file existed but was unusable (reason); recomputed and overwritten.
-    Replaced(PathBuf, String),
-    /// Computed, but the cache could not be written (reason); the result is still valid.
-    NotStored(PathBuf, String),
-}
-
-impl std::fmt::Display for CacheStatus {
-    /// For users: "disabled", "read PATH", "computed, stored PATH", ...
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            Self::Disabled => write!(f, "disabled"),
-            Self::Hit(p) => write!(f, "read {}", p.display()),
-            Self::Stored(p) => write!(f, "computed, stored {}", p.display()),
-            Self::Replaced(p, why) => write!(f, "computed, replaced {} ({why})", p.display()),
-            Self::NotStored(p, why) => {
-                write!(f, "computed, not stored at {} ({why})", p.display())
-            }
         }
     }
 }
@@ -118,40 +88,9 @@ pub fn cache_dir(cfg: &ModesConfig) -> Option<PathBuf> {
         .map(|h| PathBuf::from(h).join(".cache").join("railimpact"))
 }
 
-/// The cache file of a key in a directory.
+/// The cache file of a key in a directory: `modes-<key>.bin`.
 pub fn cache_file(dir: &Path, key: &str) -> PathBuf {
-    dir.join(format!("modes-{key}.bin"))
-}
-
-/// The cache files [`clear`] removes: the track's modal bases (`modes-<key>.bin`) and the
-/// wheel's (`wheel-modes-<key>.bin`, `wheel-radiation-<key>.bin`: `crate::wheel`'s caches in the same directory).
-const CACHED_PREFIXES: [&str; 2] = ["modes-", "wheel-"];
-
-/// Remove every modal cache file (`CACHED_PREFIXES`: the track's and the wheel's) in `dir`;
-/// returns how many were removed.
-pub fn clear(dir: &Path) -> Result<usize, TrackError> {
-    let entries = match std::fs::read_dir(dir) {
-        Ok(e) => e,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(0),
-        Err(e) => {
-            return Err(TrackError::Cache(format!(
-                "cannot list {}: {e}",
-                dir.display()
-            )));
-        }
-    };
-    let mut n = 0;
-    for entry in entries {
-        let entry = entry.map_err(|e| TrackError::Cache(format!("{}: {e}", dir.display())))?;
-        let name = entry.file_name().to_string_lossy().into_owned();
-        if CACHED_PREFIXES.iter().any(|p| name.starts_with(p)) && name.ends_with(".bin") {
-            std::fs::remove_file(entry.path()).map_err(|e| {
-                TrackError::Cache(format!("cannot remove {}: {e}", entry.path().display()))
-            })?;
-            n += 1;
-        }
-    }
-    Ok(n)
+    CacheKind::TrackModes.file(dir, key)
 }
 
 /// The header of the cache file of `key`.
@@ -208,17 +147,16 @@ pub fn decode(bytes: &[u8], key: &str, n_dof: usize) -> Result<ModalBasis, Strin
         return Err("inconsistent size".into());
     }
     let max_frequency_hz = r.f64()?;
-    let undamped_hz = (0..n_real)
-        .map(|_| r.f64())
-        .collect::<Result<Vec<_>, _>>()?;
+    let undamped_hz = r.f64s(n_real)?;
     let mut eigenvalues = Vec::new();
     let mut columns: Vec<Vec<c64>> = Vec::new();
     for _ in 0..n_stored {
         let lam = c64::new(r.f64()?, r.f64()?);
-        let mut col = Vec::with_capacity(n);
-        for _ in 0..n {
-            col.push(c64::new(r.f64()?, r.f64()?));
-        }
+        let parts = r.f64s(2 * n)?;
+        let col: Vec<c64> = parts
+            .chunks_exact(2)
+            .map(|z| c64::new(z[0], z[1]))
+            .collect();
         let pair = lam.im > 0.0;
         eigenvalues.push(lam);
         if pair {
@@ -256,29 +194,11 @@ impl ModalBasis {
         key: &str,
         dir: Option<&Path>,
     ) -> Result<(ModalBasis, CacheStatus), TrackError> {
-        let Some(dir) = dir else {
-            let basis = ModalBasis::compute(track, max_frequency_hz)?;
-            return Ok((basis, CacheStatus::Disabled));
-        };
-        let path = cache_file(dir, key);
-        let previous = match std::fs::read(&path) {
-            Ok(bytes) => match decode(&bytes, key, track.n_dof()) {
-                Ok(basis) => return Ok((basis, CacheStatus::Hit(path))),
-                Err(reason) => Some(reason),
-            },
-            Err(_) => None,
-        };
-        let basis = ModalBasis::compute(track, max_frequency_hz)?;
-        let bytes = encode(&basis, key);
-        let status = match crate::atomic::write_atomic(&path, |out: &mut dyn Write| {
-            Ok(out.write_all(&bytes)?)
-        }) {
-            Err(e) => CacheStatus::NotStored(path, format!("{e:#}")),
-            Ok(()) => match previous {
-                Some(reason) => CacheStatus::Replaced(path, reason),
-                None => CacheStatus::Stored(path),
-            },
-        };
-        Ok((basis, status))
+        load_or_compute(
+            dir.map(|d| cache_file(d, key)),
+            |bytes| decode(bytes, key, track.n_dof()),
+            || ModalBasis::compute(track, max_frequency_hz),
+            |basis| encode(basis, key),
+        )
     }
 }

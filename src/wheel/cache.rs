@@ -7,46 +7,20 @@
 //! File `wheel-modes-<key>.bin` in the modal cache directory the caller chooses (the
 //! track's: [`crate::track::ModalCache`]): little-endian, exact f64
 //! bits (header, per-harmonic statistics, per mode its order, eigenvalue and nodal shape),
-//! closed by the SHA-256 of everything before it. A file that is truncated, fails the
+//! closed by the checksum of `crate::cache_bytes`. A file that is truncated, fails the
 //! checksum, or belongs to another key or mesh is recomputed and overwritten, never trusted.
 
 use super::WheelError;
 use super::modal::{HarmonicSummary, WheelModalBasis, WheelSpec};
 use crate::cache_bytes::{Header, Reader, Writer};
+use crate::disk_cache::{CacheKind, CacheStatus, load_or_compute};
 use sha2::{Digest, Sha256};
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
-/// Version of the file layout and of the algorithm; bump on any change.
-pub const FORMAT_VERSION: u32 = 1;
+/// Version of the file layout and of the algorithm; bump on any change (2: the XXH3-128
+/// checksum of `crate::cache_bytes`).
+pub const FORMAT_VERSION: u32 = 2;
 const MAGIC: &[u8; 8] = b"RIWHEEL\0";
-
-/// What happened with the cache for one request.
-#[derive(Debug, Clone, PartialEq)]
-pub enum WheelCacheStatus {
-    /// Caching disabled (`modes.cache = false`, `--no-cache`, or no cache directory).
-    Disabled,
-    /// Loaded from this file.
-    Hit(PathBuf),
-    /// Computed and stored in this file.
-    Stored(PathBuf),
-    /// The file existed but was unusable (reason); recomputed and overwritten.
-    Replaced(PathBuf, String),
-    /// Computed, but the file could not be written (reason); the result is valid.
-    NotStored(PathBuf, String),
-}
-
-impl std::fmt::Display for WheelCacheStatus {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            Self::Disabled => write!(f, "disabled"),
-            Self::Hit(p) => write!(f, "read {}", p.display()),
-            Self::Stored(p) => write!(f, "computed, stored {}", p.display()),
-            Self::Replaced(p, why) => write!(f, "computed, replaced {} ({why})", p.display()),
-            Self::NotStored(p, why) => write!(f, "computed, not stored at {} ({why})", p.display()),
-        }
-    }
-}
 
 /// The cache key of a spec (hex SHA-256).
 pub fn cache_key(spec: &WheelSpec) -> String {
@@ -73,9 +47,9 @@ pub fn cache_key(spec: &WheelSpec) -> String {
     h.finalize().iter().map(|b| format!("{b:02x}")).collect()
 }
 
-/// The cache file of a key.
+/// The cache file of a key: `wheel-modes-<key>.bin`.
 pub fn cache_file(dir: &Path, key: &str) -> PathBuf {
-    dir.join(format!("wheel-modes-{key}.bin"))
+    CacheKind::WheelModes.file(dir, key)
 }
 
 /// The header of the cache file of `key`.
@@ -164,30 +138,13 @@ impl WheelModalBasis {
     pub fn load_or_compute(
         spec: &WheelSpec,
         dir: Option<&Path>,
-    ) -> Result<(WheelModalBasis, WheelCacheStatus), WheelError> {
-        let Some(dir) = dir else {
-            return Ok((Self::compute(spec)?, WheelCacheStatus::Disabled));
-        };
+    ) -> Result<(WheelModalBasis, CacheStatus), WheelError> {
         let key = cache_key(spec);
-        let path = cache_file(dir, &key);
-        let previous = match std::fs::read(&path) {
-            Ok(bytes) => match decode(&bytes, &key, spec) {
-                Ok(b) => return Ok((b, WheelCacheStatus::Hit(path))),
-                Err(reason) => Some(reason),
-            },
-            Err(_) => None,
-        };
-        let basis = Self::compute(spec)?;
-        let bytes = encode(&basis, &key);
-        let status = match crate::atomic::write_atomic(&path, |out: &mut dyn Write| {
-            Ok(out.write_all(&bytes)?)
-        }) {
-            Err(e) => WheelCacheStatus::NotStored(path, format!("{e:#}")),
-            Ok(()) => match previous {
-                Some(reason) => WheelCacheStatus::Replaced(path, reason),
-                None => WheelCacheStatus::Stored(path),
-            },
-        };
-        Ok((basis, status))
+        load_or_compute(
+            dir.map(|d| cache_file(d, &key)),
+            |bytes| decode(bytes, &key, spec),
+            || Self::compute(spec),
+            |basis| encode(basis, &key),
+        )
     }
 }

@@ -24,7 +24,6 @@ pub mod radiation;
 pub mod section;
 
 pub use assembly::BoreCondition;
-pub use cache::WheelCacheStatus;
 pub use element::Material;
 pub use modal::{
     BoundaryNode, HarmonicSummary, ModalDamping, ModeFamily, WheelBoundary, WheelModalBasis,

@@ -23,19 +23,21 @@
 //! Cache: the matrices are stored beside the wheel's modal basis, in
 //! `wheel-radiation-<key>.bin`, key = SHA-256 of a format version, the basis's
 //! [`super::cache::cache_key`], the frequencies, the air and the BEM options (exact f64 bits),
-//! closed by the SHA-256 of the content; an unusable file is recomputed, never trusted.
+//! closed by the checksum of `crate::cache_bytes`; an unusable file is recomputed, never
+//! trusted.
 
 use super::WheelError;
 use super::modal::WheelModalBasis;
 use crate::bem::{Air, BemOptions, Generator, HarmonicLoad, NormalVelocity, RadiationSolver};
 use crate::cache_bytes::{Header, Reader, Writer};
+use crate::disk_cache::{CacheKind, CacheStatus, load_or_compute};
 use faer::c64;
 use sha2::{Digest, Sha256};
-use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-/// Version of the cache layout and of the computation; bump on any change.
-pub const RADIATION_FORMAT_VERSION: u32 = 1;
+/// Version of the cache layout and of the computation; bump on any change (2: the XXH3-128
+/// checksum of `crate::cache_bytes`).
+pub const RADIATION_FORMAT_VERSION: u32 = 2;
 const MAGIC: &[u8; 8] = b"RIWHRAD\0";
 
 /// The power matrices of the modes of one circumferential order.
@@ -207,33 +209,6 @@ fn group_by_order(basis: &WheelModalBasis) -> (OrderGroups, Vec<(usize, usize)>)
     (groups, slot)
 }
 
-/// What happened with the radiation cache for one request.
-#[derive(Debug, Clone, PartialEq)]
-pub enum RadiationCacheStatus {
-    /// Caching disabled.
-    Disabled,
-    /// Loaded from this file.
-    Hit(PathBuf),
-    /// Computed and stored in this file.
-    Stored(PathBuf),
-    /// The file was unusable (reason); recomputed and overwritten.
-    Replaced(PathBuf, String),
-    /// Computed, but the file could not be written (reason).
-    NotStored(PathBuf, String),
-}
-
-impl std::fmt::Display for RadiationCacheStatus {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            Self::Disabled => write!(f, "disabled"),
-            Self::Hit(p) => write!(f, "read {}", p.display()),
-            Self::Stored(p) => write!(f, "computed, stored {}", p.display()),
-            Self::Replaced(p, why) => write!(f, "computed, replaced {} ({why})", p.display()),
-            Self::NotStored(p, why) => write!(f, "computed, not stored at {} ({why})", p.display()),
-        }
-    }
-}
-
 /// The cache key (hex SHA-256) of the radiation of `basis` at `frequencies_hz`.
 pub fn radiation_cache_key(
     basis: &WheelModalBasis,
@@ -361,33 +336,13 @@ impl WheelRadiation {
         options: BemOptions,
         frequencies_hz: &[f64],
         dir: Option<&Path>,
-    ) -> Result<(Self, RadiationCacheStatus), WheelError> {
-        let Some(dir) = dir else {
-            return Ok((
-                Self::compute(basis, air, options, frequencies_hz)?,
-                RadiationCacheStatus::Disabled,
-            ));
-        };
+    ) -> Result<(Self, CacheStatus), WheelError> {
         let key = radiation_cache_key(basis, &air, &options, frequencies_hz);
-        let path = dir.join(format!("wheel-radiation-{key}.bin"));
-        let previous = match std::fs::read(&path) {
-            Ok(bytes) => match decode(&bytes, &key, basis) {
-                Ok(r) => return Ok((r, RadiationCacheStatus::Hit(path))),
-                Err(reason) => Some(reason),
-            },
-            Err(_) => None,
-        };
-        let r = Self::compute(basis, air, options, frequencies_hz)?;
-        let bytes = encode(&r, &key);
-        let status = match crate::atomic::write_atomic(&path, |out: &mut dyn Write| {
-            Ok(out.write_all(&bytes)?)
-        }) {
-            Err(e) => RadiationCacheStatus::NotStored(path, format!("{e:#}")),
-            Ok(()) => match previous {
-                Some(reason) => RadiationCacheStatus::Replaced(path, reason),
-                None => RadiationCacheStatus::Stored(path),
-            },
-        };
-        Ok((r, status))
+        load_or_compute(
+            dir.map(|d| CacheKind::WheelRadiation.file(d, &key)),
+            |bytes| decode(bytes, &key, basis),
+            || Self::compute(basis, air, options, frequencies_hz),
+            |r| encode(r, &key),
+        )
     }
 }
