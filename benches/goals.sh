@@ -5,7 +5,7 @@
 #
 # --bin defaults to target/release/railimpact (build it first: cargo build --release).
 # Each goal runs N times (default 5) per binary, interleaved (A, B, A, B, ...) so that both see
-# the same machine load; the table gives the median and the best wall time, the goal, and
+# the same machine load, each binary with its own warm cache; the table gives the median and the best wall time, the goal, and
 # the load average before and after (the figures are only comparable within one table).
 # Goals (NAME): default (warm default run), hertz (--contact hertz), sweep and sweep-hertz
 # (examples/speeds.toml, 20 speeds; these take minutes: --runs 1 is usual), cold (every
@@ -36,20 +36,24 @@ case "$runs" in ''|*[!0-9]*|0) echo "goals.sh: --runs expects a positive integer
 
 work=$(mktemp -d "${TMPDIR:-/tmp}/railimpact-goals.XXXXXX")
 trap 'rm -rf "$work"' EXIT
-warm="$work/warm-cache"
-mkdir -p "$warm"
+# One warm cache per binary: two binaries of different cache formats would otherwise
+# replace each other's files at every run.
+warm_of() { if [ "$1" = "$bin" ]; then echo "$work/warm-new"; else echo "$work/warm-baseline"; fi; }
+mkdir -p "$work/warm-new" "$work/warm-baseline"
 hertz_sweep="$work/speeds-hertz.toml"
 sed 's/^\[\[axis\]\]/contact = ["hertz"]\n\n[[axis]]/' "$repo/examples/speeds.toml" > "$hertz_sweep"
 
 # One timed command: prints the wall seconds. $1 binary, $2 cache mode, rest arguments.
 timed() {
     local b=$1 mode=$2; shift 2
+    local warm; warm=$(warm_of "$b")
     local cache="$warm"
     case "$mode" in
         cold) cache="$work/cold-$RANDOM$RANDOM"; mkdir -p "$cache/railimpact" ;;
         radiation)
             cache="$work/rad-$RANDOM$RANDOM"; mkdir -p "$cache/railimpact"
-            cp "$warm"/railimpact/modes-*.bin "$warm"/railimpact/wheel-modes-*.bin "$cache/railimpact/" ;;
+            cp "$warm"/railimpact/modes-*.bin "$warm"/railimpact/wheel-modes-*.bin "$cache/railimpact/"
+            cp "$warm"/railimpact/noise-stage-*.bin "$cache/railimpact/" 2>/dev/null || true ;;
     esac
     local out="$work/out-$RANDOM$RANDOM" s e
     s=$(date +%s.%N)
@@ -64,8 +68,9 @@ timed() {
 # median and best of a list of numbers
 stats() { tr ' ' '\n' | grep . | sort -g | awk '{v[NR]=$1} END {m = (NR % 2) ? v[(NR+1)/2] : (v[NR/2] + v[NR/2+1]) / 2; printf "%.2f s / %.2f s", m, v[1]}'; }
 
-# Fill the warm cache (track and wheel bases, the wheel's radiation) with the new binary.
+# Fill the warm caches (track and wheel bases, the wheel's radiation, the noise stage).
 timed "$bin" warm run > /dev/null
+[ -n "$baseline" ] && timed "$baseline" warm run > /dev/null
 
 printf '| goal | target | %s (median / best of %d) |' "$(basename "$bin")" "$runs"
 [ -n "$baseline" ] && printf ' %s (median / best) | ratio of medians |' "$(basename "$baseline")"

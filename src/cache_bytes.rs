@@ -84,7 +84,15 @@ impl Writer {
     }
 }
 
+/// The `k`-th little-endian f64 of `bytes` (exact bits); `bytes` holds at least `8 (k + 1)`.
+pub(crate) fn f64_at(bytes: &[u8], k: usize) -> f64 {
+    let mut b = [0u8; 8];
+    b.copy_from_slice(&bytes[8 * k..8 * k + 8]);
+    f64::from_bits(u64::from_le_bytes(b))
+}
+
 /// Byte reader over a checksummed buffer.
+#[derive(Clone)]
 pub(crate) struct Reader<'a> {
     b: &'a [u8],
     pos: usize,
@@ -159,13 +167,7 @@ impl<'a> Reader<'a> {
     pub(crate) fn f64s(&mut self, n: usize) -> Result<Vec<f64>, String> {
         let len = n.checked_mul(8).ok_or("inconsistent size")?;
         let s = self.take(len)?;
-        Ok(s.chunks_exact(8)
-            .map(|c| {
-                f64::from_bits(u64::from_le_bytes([
-                    c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7],
-                ]))
-            })
-            .collect())
+        Ok((0..n).map(|k| f64_at(s, k)).collect())
     }
 }
 

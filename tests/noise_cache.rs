@@ -11,6 +11,7 @@ use railimpact::noise::stage_cache::{decode, encode, stage_cache_file, stage_cac
 use railimpact::noise::{NoiseResults, NoiseSpec, NoiseStage};
 use railimpact::run::noise_spec;
 use railimpact::scenario::RailRadiation;
+use railimpact::simulation::{TrackStage, track_cache_key};
 use std::path::Path;
 use std::time::Instant;
 
@@ -46,6 +47,54 @@ fn result_bits(r: &NoiseResults) -> Vec<u64> {
     v.extend(r.field.sleeper_mean_square_m2_s2.iter().flatten());
     v.push(r.field_end_drop_db);
     v.iter().map(|x| x.to_bits()).collect()
+}
+
+/// Best of 3 times, s, of the SHA-256 and the XXH3-128 of `bytes` (the checksums of the
+/// cache format before and after format versions 3 / 2 / 2 / 1).
+fn checksum_times(bytes: &[u8]) -> (f64, f64) {
+    use sha2::Digest;
+    let (mut sha, mut xxh) = (f64::INFINITY, f64::INFINITY);
+    for _ in 0..3 {
+        let t = Instant::now();
+        std::hint::black_box(sha2::Sha256::digest(bytes));
+        sha = sha.min(t.elapsed().as_secs_f64());
+        let t = Instant::now();
+        std::hint::black_box(xxhash_rust::xxh3::xxh3_128(bytes));
+        xxh = xxh.min(t.elapsed().as_secs_f64());
+    }
+    (sha, xxh)
+}
+
+/// The default track's basis read from the cache: file, checksums and decoding, printed
+/// beside the stage's (docs/benchmarks.md, "Cache reads"); the read is a hit and equals the
+/// stored basis.
+#[test]
+fn the_track_basis_read_costs() {
+    let s = common::default_scenario();
+    let stage = TrackStage::new(&s, &common::modal_cache()).unwrap();
+    let key = track_cache_key(&s);
+    let path = railimpact::track::cache::cache_file(Path::new(&common::modes_dir()), &key);
+    let (mut file_s, mut decode_s) = (f64::INFINITY, f64::INFINITY);
+    for _ in 0..3 {
+        let t = Instant::now();
+        let bytes = std::fs::read(&path).unwrap();
+        file_s = file_s.min(t.elapsed().as_secs_f64());
+        let t = Instant::now();
+        let basis = railimpact::track::cache::decode(&bytes, &key, stage.track().n_dof()).unwrap();
+        decode_s = decode_s.min(t.elapsed().as_secs_f64());
+        assert!(basis == *stage.basis());
+    }
+    let bytes = std::fs::read(&path).unwrap();
+    let (sha_s, xxh_s) = checksum_times(&bytes);
+    eprintln!(
+        "track basis: file {:.1} MB, read {:.1} ms, checksum and decoding {:.1} ms; checksum \
+         alone SHA-256 {:.1} ms, XXH3-128 {:.1} ms (best of 3)",
+        bytes.len() as f64 / 1e6,
+        file_s * 1e3,
+        decode_s * 1e3,
+        sha_s * 1e3,
+        xxh_s * 1e3
+    );
 }
 
 fn status(dir: &Path, spec: &NoiseSpec) -> (NoiseStage, CacheStatus) {
@@ -89,6 +138,14 @@ fn the_default_stage_reads_back_bit_for_bit() {
         drop(st);
     }
     let size = std::fs::metadata(&path).unwrap().len();
+    let bytes = std::fs::read(&path).unwrap();
+    let (sha_s, xxh_s) = checksum_times(&bytes);
+    eprintln!(
+        "checksum of the {:.1} MB stage file: SHA-256 {:.1} ms, XXH3-128 {:.1} ms (best of 3)",
+        size as f64 / 1e6,
+        sha_s * 1e3,
+        xxh_s * 1e3
+    );
     eprintln!(
         "default noise stage: {} solves, file {:.1} MB, computed in {compute_s:.2} s, read in \
          {:.1} ms (best of 3: file {:.1} ms, checksum and decoding {:.1} ms)",

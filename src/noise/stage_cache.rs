@@ -18,7 +18,7 @@
 use super::field::TrackTransfer;
 use super::moving::{LoadNodes, MovingGeometry, MovingSolve, MovingTransfer, Observations, Region};
 use super::{NoiseError, NoiseSpec, NoiseStage};
-use crate::cache_bytes::{Header, Reader, Writer};
+use crate::cache_bytes::{Header, Reader, Writer, f64_at};
 use crate::disk_cache::{CacheKind, load_or_compute};
 use crate::scenario::RailRadiation;
 use crate::signal::ThirdOctaveBand;
@@ -178,10 +178,9 @@ fn put_c64s(w: &mut Writer, v: &[c64]) {
 
 fn get_c64s(r: &mut Reader) -> Result<Vec<c64>, String> {
     let n = count(r, 16)?;
-    let parts = r.f64s(2 * n)?;
-    Ok(parts
-        .chunks_exact(2)
-        .map(|z| c64::new(z[0], z[1]))
+    let raw = r.take(16 * n)?;
+    Ok((0..n)
+        .map(|k| c64::new(f64_at(raw, 2 * k), f64_at(raw, 2 * k + 1)))
         .collect())
 }
 
@@ -220,10 +219,10 @@ fn get_mat(r: &mut Reader) -> Result<Mat<c64>, String> {
                 .is_some_and(|b| b <= r.len() - r.position())
         })
         .ok_or("inconsistent size")?;
-    let v = r.f64s(2 * n)?;
+    let raw = r.take(16 * n)?;
     Ok(Mat::from_fn(nrows, ncols, |i, j| {
         let k = 2 * (j * nrows + i);
-        c64::new(v[k], v[k + 1])
+        c64::new(f64_at(raw, k), f64_at(raw, k + 1))
     }))
 }
 
@@ -237,11 +236,9 @@ fn put_pairs(w: &mut Writer, v: &[[c64; 2]]) {
 
 fn get_pairs(r: &mut Reader) -> Result<Vec<[c64; 2]>, String> {
     let n = count(r, 32)?;
-    let parts = r.f64s(4 * n)?;
-    Ok(parts
-        .chunks_exact(4)
-        .map(|z| [c64::new(z[0], z[1]), c64::new(z[2], z[3])])
-        .collect())
+    let raw = r.take(32 * n)?;
+    let z = |k: usize| c64::new(f64_at(raw, 2 * k), f64_at(raw, 2 * k + 1));
+    Ok((0..n).map(|k| [z(2 * k), z(2 * k + 1)]).collect())
 }
 
 fn put_observations(w: &mut Writer, o: &Observations) {

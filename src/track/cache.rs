@@ -11,7 +11,7 @@ use super::TrackError;
 use super::assembly::TrackModel;
 use super::modal::ModalBasis;
 use super::spec::TrackSpec;
-use crate::cache_bytes::{Header, Reader, Writer};
+use crate::cache_bytes::{Header, Reader, Writer, f64_at};
 pub use crate::disk_cache::CacheStatus;
 use crate::disk_cache::{CacheKind, load_or_compute};
 use crate::scenario::ModesConfig;
@@ -148,24 +148,16 @@ pub fn decode(bytes: &[u8], key: &str, n_dof: usize) -> Result<ModalBasis, Strin
     }
     let max_frequency_hz = r.f64()?;
     let undamped_hz = r.f64s(n_real)?;
+    // First the eigenvalues (a pair's second member is the conjugate of the stored one), so
+    // that the modes are written once, straight into their matrix.
     let mut eigenvalues = Vec::new();
-    let mut columns: Vec<Vec<c64>> = Vec::new();
+    let mut scan = r.clone();
     for _ in 0..n_stored {
-        let lam = c64::new(r.f64()?, r.f64()?);
-        let parts = r.f64s(2 * n)?;
-        let col: Vec<c64> = parts
-            .chunks_exact(2)
-            .map(|z| c64::new(z[0], z[1]))
-            .collect();
-        let pair = lam.im > 0.0;
+        let lam = c64::new(scan.f64()?, scan.f64()?);
+        scan.take(16 * n)?;
         eigenvalues.push(lam);
-        if pair {
+        if lam.im > 0.0 {
             eigenvalues.push(lam.conj());
-            let conj: Vec<c64> = col.iter().map(|z| z.conj()).collect();
-            columns.push(col);
-            columns.push(conj);
-        } else {
-            columns.push(col);
         }
     }
     if eigenvalues
@@ -174,7 +166,21 @@ pub fn decode(bytes: &[u8], key: &str, n_dof: usize) -> Result<ModalBasis, Strin
     {
         return Err("non-finite eigenvalue".into());
     }
-    let modes = Mat::<c64>::from_fn(n, columns.len(), |i, j| columns[j][i]);
+    let mut modes = Mat::<c64>::zeros(n, eigenvalues.len());
+    let mut j = 0;
+    for _ in 0..n_stored {
+        r.take(16)?; // the eigenvalue, read above
+        let pair = eigenvalues[j].im > 0.0;
+        let raw = r.take(16 * n)?;
+        for i in 0..n {
+            let z = c64::new(f64_at(raw, 2 * i), f64_at(raw, 2 * i + 1));
+            modes[(i, j)] = z;
+            if pair {
+                modes[(i, j + 1)] = z.conj();
+            }
+        }
+        j += if pair { 2 } else { 1 };
+    }
     Ok(ModalBasis {
         max_frequency_hz,
         undamped_hz,
