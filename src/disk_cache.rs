@@ -1,7 +1,7 @@
 //! What every on-disk cache shares: the kinds of file in the cache directory
 //! ([`CacheKind`]: the track's and the wheel's modal bases, the wheel's radiation, the noise
 //! stage), what happened with one request ([`CacheStatus`]), and the one read-or-compute step
-//! ([`load_or_compute`]): a valid file is read, anything else (missing, truncated, failing
+//! (`load_or_compute`): a valid file is read, anything else (missing, truncated, failing
 //! its checksum, another format version or key: `crate::cache_bytes`) is recomputed and
 //! replaced atomically (`crate::atomic`), the reason kept in the status; a file that cannot be
 //! written leaves the computed result valid. The caller chooses the directory

@@ -12,7 +12,7 @@
 //! bits, checksummed); the body is the stage's fields in declaration order, each vector with
 //! its length and each matrix with its shape (column-major). A file that is truncated, fails
 //! its checksum or belongs to another format or key is recomputed and overwritten
-//! ([`crate::disk_cache::load_or_compute`]), never trusted. Reading back gives the computed
+//! (`crate::disk_cache::load_or_compute`), never trusted. Reading back gives the computed
 //! stage bit for bit.
 
 use super::field::TrackTransfer;
