@@ -9,9 +9,10 @@ use railimpact::Scenario;
 use railimpact::disk_cache::{CacheKind, CacheStatus};
 use railimpact::noise::stage_cache::{decode, encode, stage_cache_file, stage_cache_key};
 use railimpact::noise::{NoiseResults, NoiseSpec, NoiseStage};
-use railimpact::run::noise_spec;
+use railimpact::run::{noise_spec, noise_stage};
 use railimpact::scenario::RailRadiation;
 use railimpact::simulation::{TrackStage, track_cache_key};
+use railimpact::{ModalCache, RunOptions};
 use std::path::Path;
 use std::time::Instant;
 
@@ -293,4 +294,29 @@ fn a_run_with_the_stage_read_writes_the_same_files() {
         let b = std::fs::read(warm.join(name)).unwrap();
         assert!(a == b, "{name} differs warm vs cold");
     }
+}
+
+/// The library's default (`ModalCache::Off`) and `modes.cache = false` (`--no-cache`) read and
+/// write no stage file; `ModalCache::FromScenario` stores it in `modes.cache_dir`.
+#[test]
+fn the_cache_is_the_callers_choice() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut s = Scenario::default();
+    s.noise.band_min_hz = 400.0;
+    s.noise.band_max_hz = 1000.0;
+    s.modes.cache_dir = dir.path().display().to_string();
+    let files = || std::fs::read_dir(dir.path()).unwrap().count();
+    assert_eq!(RunOptions::default().modal_cache, ModalCache::Off);
+    let off = noise_stage(&s, &ModalCache::Off).unwrap();
+    assert_eq!(*off.cache_status(), CacheStatus::Disabled);
+    let mut no_cache = s.clone();
+    no_cache.modes.cache = false;
+    let st = noise_stage(&no_cache, &ModalCache::FromScenario).unwrap();
+    assert_eq!(*st.cache_status(), CacheStatus::Disabled);
+    assert_eq!(files(), 0);
+    let st = noise_stage(&s, &ModalCache::FromScenario).unwrap();
+    let file = stage_cache_file(dir.path(), &noise_spec(&s));
+    assert_eq!(*st.cache_status(), CacheStatus::Stored(file));
+    assert_eq!(files(), 1);
+    assert_eq!(result_bits(&apply(&st)), result_bits(&apply(&off)));
 }
