@@ -35,6 +35,7 @@
 use super::field::solve_frequencies_hz;
 use super::{NoiseError, NoiseParams};
 use crate::bem::{Air, BemOptions};
+use crate::disk_cache::CacheStatus;
 use crate::error::InvalidValue;
 use crate::fft_len::smooth_even_len;
 use crate::interaction::wheel_modes::{Member, WheelModes};
@@ -42,7 +43,6 @@ use crate::signal::ThirdOctaveBand;
 use crate::signal::analysis::MIN_BINS_PER_BAND;
 use crate::signal::bands::bands_between;
 use crate::signal::weighting::a_weighting_db;
-use crate::wheel::radiation::RadiationCacheStatus;
 use crate::wheel::radiation::WheelRadiation;
 use crate::wheel::{ModeFamily, WheelModalBasis};
 use faer::c64;
@@ -66,7 +66,7 @@ pub fn wheel_radiation(
     basis: &WheelModalBasis,
     params: &NoiseParams,
     dir: Option<&std::path::Path>,
-) -> Result<(WheelRadiation, RadiationCacheStatus), NoiseError> {
+) -> Result<(WheelRadiation, CacheStatus), NoiseError> {
     let air = Air {
         density_kg_m3: params.air_density_kg_m3,
         speed_of_sound_m_s: params.sound_speed_m_s,
