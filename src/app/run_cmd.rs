@@ -138,19 +138,50 @@ pub fn write_output_set(
 }
 
 /// Every file of the run but `summary.json`: the histories, the scenario, the signal files.
-/// Returns their names.
+/// Returns their names. The groups of files (histories, signal files, noise, roughness,
+/// pass-by) are written in parallel; each file is the same as written alone, and the names
+/// come in the same order.
 fn write_run_files(
     dir: &Path,
     results: &Results,
     measured: Option<&MeasuredSpectrum>,
 ) -> Result<Vec<String>> {
+    let case = crate::output::run_plots::case_label(&results.scenario);
+    let ((histories, signal), ((noise, roughness), passby)) = rayon::join(
+        || {
+            rayon::join(
+                || write_history_files(dir, results),
+                || write_signal_group(dir, results, measured, &case),
+            )
+        },
+        || {
+            rayon::join(
+                || {
+                    rayon::join(
+                        || write_noise_group(dir, results, &case),
+                        || write_roughness_group(dir, results, &case),
+                    )
+                },
+                || write_passby_group(dir, results, &case),
+            )
+        },
+    );
+    let mut files = histories?;
+    for group in [signal, noise, roughness, passby] {
+        files.extend(group?);
+    }
+    Ok(files)
+}
+
+/// The histories and the scenario; their names, with `summary.json` (written last).
+fn write_history_files(dir: &Path, results: &Results) -> Result<Vec<String>> {
     write_contact_force(&dir.join("contact_force.csv"), &results.models)?;
     write_acceleration(&dir.join("rail_acceleration.csv"), &results.models)?;
     write_string_atomic(
         &dir.join("scenario.toml"),
         &results.scenario.to_toml_string(),
     )?;
-    let mut files: Vec<String> = [
+    Ok([
         "contact_force.csv",
         "rail_acceleration.csv",
         "scenario.toml",
@@ -158,73 +189,99 @@ fn write_run_files(
     ]
     .iter()
     .map(|f| f.to_string())
-    .collect();
+    .collect())
+}
+
+/// spectra.csv and the plots of the histories and spectra.
+fn write_signal_group(
+    dir: &Path,
+    results: &Results,
+    measured: Option<&MeasuredSpectrum>,
+    case: &str,
+) -> Result<Vec<String>> {
     let model_histories: Vec<ModelHistory> = results
         .models
         .iter()
         .map(|m| ModelHistory::from(&m.history))
         .collect();
     let spectra: Vec<ModelSpectra> = results.models.iter().map(|m| m.spectra.clone()).collect();
-    files.extend(
-        write_signal_files(
-            dir,
-            &model_histories,
-            &spectra,
-            results.window,
-            measured,
-            PlotCase {
-                static_load_n: results.scenario.vehicle.static_load_n,
-                impact_position_m: results.layout.impact_x_m,
-                case: &crate::output::run_plots::case_label(&results.scenario),
-            },
-        )?
+    Ok(write_signal_files(
+        dir,
+        &model_histories,
+        &spectra,
+        results.window,
+        measured,
+        PlotCase {
+            static_load_n: results.scenario.vehicle.static_load_n,
+            impact_position_m: results.layout.impact_x_m,
+            case,
+        },
+    )?
+    .iter()
+    .filter_map(|p| p.file_name())
+    .map(|n| n.to_string_lossy().into_owned())
+    .collect())
+}
+
+/// The names of the baselines' cases: `baseline_MODEL`.
+fn baseline_names(results: &Results) -> Vec<String> {
+    results
+        .baseline
         .iter()
-        .filter_map(|p| p.file_name())
-        .map(|n| n.to_string_lossy().into_owned()),
-    );
+        .map(|m| format!("baseline_{}", m.model.name()))
+        .collect()
+}
+
+/// The noise files (sound power, vibration field), when a model has a noise field.
+fn write_noise_group(dir: &Path, results: &Results, case: &str) -> Result<Vec<String>> {
     let noise: Vec<(&str, &NoiseResults)> = results
         .models
         .iter()
         .filter_map(|m| m.noise.as_ref().map(|r| (m.model.name(), r)))
         .collect();
-    let baseline_names: Vec<String> = results
-        .baseline
-        .iter()
-        .map(|m| format!("baseline_{}", m.model.name()))
-        .collect();
+    if noise.is_empty() {
+        return Ok(Vec::new());
+    }
+    let names = baseline_names(results);
     let baseline_noise: Vec<(&str, &NoiseResults)> = results
         .baseline
         .iter()
-        .zip(&baseline_names)
+        .zip(&names)
         .filter_map(|(m, name)| m.noise.as_ref().map(|r| (name.as_str(), r)))
         .collect();
-    let case = crate::output::run_plots::case_label(&results.scenario);
-    if !noise.is_empty() {
-        write_noise_files(dir, &noise, &baseline_noise, &case)?;
-        files.extend(NOISE_FILES.iter().map(|f| f.to_string()));
-    }
+    write_noise_files(dir, &noise, &baseline_noise, case)?;
+    Ok(NOISE_FILES.iter().map(|f| f.to_string()).collect())
+}
+
+/// The roughness files, when a model has an equivalent roughness.
+fn write_roughness_group(dir: &Path, results: &Results, case: &str) -> Result<Vec<String>> {
     let equivalent: Vec<(String, &crate::noise::equivalent_roughness::RoughnessBands)> = results
         .models
         .iter()
         .map(|m| (m.model.name().to_string(), m))
-        .chain(baseline_names.iter().cloned().zip(&results.baseline))
+        .chain(baseline_names(results).into_iter().zip(&results.baseline))
         .filter_map(|(name, m)| m.equivalent_roughness.as_ref().map(|r| (name, r)))
         .collect();
-    if !equivalent.is_empty() {
-        files.extend(write_roughness_files(
-            dir,
-            &equivalent,
-            results.roughness.as_ref().and_then(|r| r.realised.as_ref()),
-            results.layout.speed_m_s,
-            &case,
-        )?);
+    if equivalent.is_empty() {
+        return Ok(Vec::new());
     }
-    if let Some(p) = &results.passby {
-        let names: Vec<&str> = results.models.iter().map(|m| m.model.name()).collect();
-        write_passby_files(dir, &names, p, &case)?;
-        files.extend(PASSBY_FILES.iter().map(|f| f.to_string()));
-    }
-    Ok(files)
+    write_roughness_files(
+        dir,
+        &equivalent,
+        results.roughness.as_ref().and_then(|r| r.realised.as_ref()),
+        results.layout.speed_m_s,
+        case,
+    )
+}
+
+/// The pass-by files, when the run has a pass-by.
+fn write_passby_group(dir: &Path, results: &Results, case: &str) -> Result<Vec<String>> {
+    let Some(p) = &results.passby else {
+        return Ok(Vec::new());
+    };
+    let names: Vec<&str> = results.models.iter().map(|m| m.model.name()).collect();
+    write_passby_files(dir, &names, p, case)?;
+    Ok(PASSBY_FILES.iter().map(|f| f.to_string()).collect())
 }
 
 /// The end-of-run table.

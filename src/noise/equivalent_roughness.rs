@@ -254,7 +254,6 @@ pub fn equivalent_roughness_series(
         )));
     }
     let nodes = rail.nodes;
-    let np = nodes.x_m.len();
     let freqs = rail.freqs_hz;
     if freqs.is_empty() || rail.receptance_m_per_n.len() != freqs.len() {
         return Err(NoiseError::Invalid(InvalidValue::new(
@@ -263,70 +262,9 @@ pub fn equivalent_roughness_series(
             "one matrix per solve frequency",
         )));
     }
-    // Each sample's node stencil, and the load pieces phi_p(x_w) g.
     let mean = force_n.iter().sum::<f64>() / n as f64;
     let m = (2 * n).next_power_of_two();
-    let mut stencils = Vec::with_capacity(n);
-    let mut pieces = vec![vec![0.0; m]; np];
-    for (i, (&f, &x)) in force_n.iter().zip(wheel_position_m).enumerate() {
-        let (first, w) = nodes.weights(x).ok_or_else(|| {
-            NoiseError::Invalid(InvalidValue::new(
-                format!("equivalent roughness: wheel position at sample {i}, m"),
-                x,
-                format!(
-                    "within the noise stage's load nodes [{:.4}, {:.4}] m",
-                    nodes.x_m[1],
-                    nodes.x_m[np - 2]
-                ),
-            ))
-        })?;
-        for (q, wq) in w.iter().enumerate() {
-            pieces[first + q][i] += wq * (f - mean);
-        }
-        stencils.push((first, w));
-    }
-    let mut planner = realfft::RealFftPlanner::<f64>::new();
-    let forward = planner.plan_fft_forward(m);
-    let inverse = planner.plan_fft_inverse(m);
-    let fft_err = NoiseError::Fft;
-    let mut spectra = Vec::with_capacity(np);
-    for piece in &mut pieces {
-        let mut out = forward.make_output_vec();
-        forward.process(piece, &mut out).map_err(fft_err)?;
-        spectra.push(out);
-    }
-    let n_bins = m / 2 + 1;
-    let df = sample_rate_hz / m as f64;
-    let last_bin = (((rail.top_hz + MARGIN_HZ) / df).ceil() as usize).min(n_bins - 1);
-    // Rail: Y_q(k) = sum_p G_qp(f_k) X_p(k).
-    let mut rail_spectra = vec![vec![c64::new(0.0, 0.0); n_bins]; np];
-    for k in 1..=last_bin {
-        let f = k as f64 * df;
-        let j = freqs.partition_point(|&x| x <= f);
-        let (a, b, t) = if j == 0 {
-            (0, 0, 0.0)
-        } else if j == freqs.len() {
-            (j - 1, j - 1, 0.0)
-        } else {
-            (j - 1, j, (f - freqs[j - 1]) / (freqs[j] - freqs[j - 1]))
-        };
-        let (ga, gb) = (rail.receptance_m_per_n[a], rail.receptance_m_per_n[b]);
-        for (q, row) in rail_spectra.iter_mut().enumerate() {
-            let mut y = c64::new(0.0, 0.0);
-            for (p, s) in spectra.iter().enumerate() {
-                y += (ga[(q, p)] * (1.0 - t) + gb[(q, p)] * t) * s[k];
-            }
-            row[k] = y;
-        }
-    }
-    let back = |spec: &mut Vec<c64>| -> Result<Vec<f64>, NoiseError> {
-        // The DC and Nyquist bins must be real for the inverse real FFT.
-        spec[0] = c64::new(0.0, 0.0);
-        spec[n_bins - 1] = c64::new(spec[n_bins - 1].re, 0.0);
-        let mut out = inverse.make_output_vec();
-        inverse.process(spec, &mut out).map_err(fft_err)?;
-        Ok(out.into_iter().take(n).map(|v| v / m as f64).collect())
-    };
+    let load = LoadPieces::new(nodes, force_n, wheel_position_m, mean, m)?;
     let mut r = wheel_and_contact(contact, force_n, mean, sample_rate_hz, rail.low_cut_hz)?;
     if let Some(d) = contact.wheel_deflection_m {
         if d.len() != n {
@@ -340,16 +278,169 @@ pub fn equivalent_roughness_series(
             *ri += di;
         }
     }
-    let rail_series = rail_spectra
-        .iter_mut()
-        .map(back)
-        .collect::<Result<Vec<_>, _>>()?;
-    for (i, (first, w)) in stencils.iter().enumerate() {
+    let rail_series =
+        rail_under_moving_load(rail, load.first_node, load.pieces, sample_rate_hz, n)?;
+    for (i, (first, w)) in load.stencils.iter().enumerate() {
         for (q, wq) in w.iter().enumerate() {
-            r[i] += wq * rail_series[first + q][i];
+            r[i] += wq * rail_series[first - load.first_node + q][i];
         }
     }
     Ok(r)
+}
+
+/// The moving load spread over the load nodes: the pieces phi_p(x_w(t)) g(t) of the nodes
+/// the wheel's stencils touch.
+struct LoadPieces {
+    /// Each sample's stencil: its first node and the four weights ([`LoadNodes::weights`]).
+    stencils: Vec<(usize, [f64; 4])>,
+    /// The first node touched; `pieces[p]` is node `first_node + p`.
+    first_node: usize,
+    /// Per touched node, phi_p(x_w) (F - mean), zero-padded to the FFT length.
+    pieces: Vec<Vec<f64>>,
+}
+
+impl LoadPieces {
+    /// The pieces of `force_n` less `mean` at `wheel_position_m` on `nodes`, length `m`
+    /// (the nodes no stencil touches carry nothing and are left out).
+    fn new(
+        nodes: &LoadNodes,
+        force_n: &[f64],
+        wheel_position_m: &[f64],
+        mean: f64,
+        m: usize,
+    ) -> Result<Self, NoiseError> {
+        let np = nodes.x_m.len();
+        let stencils = wheel_position_m
+            .iter()
+            .enumerate()
+            .map(|(i, &x)| {
+                nodes.weights(x).ok_or_else(|| {
+                    NoiseError::Invalid(InvalidValue::new(
+                        format!("equivalent roughness: wheel position at sample {i}, m"),
+                        x,
+                        format!(
+                            "within the noise stage's load nodes [{:.4}, {:.4}] m",
+                            nodes.x_m[1],
+                            nodes.x_m[np - 2]
+                        ),
+                    ))
+                })
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        let first_node = stencils.iter().map(|s| s.0).min().unwrap_or(0);
+        let touched = stencils.iter().map(|s| s.0 + 4).max().unwrap_or(0) - first_node;
+        let mut pieces = vec![vec![0.0; m]; touched];
+        for (i, (&f, (first, w))) in force_n.iter().zip(&stencils).enumerate() {
+            for (q, wq) in w.iter().enumerate() {
+                pieces[first - first_node + q][i] += wq * (f - mean);
+            }
+        }
+        Ok(Self {
+            stencils,
+            first_node,
+            pieces,
+        })
+    }
+}
+
+/// The rail's displacement series at each touched node (from `first_node`) under the load
+/// `pieces` (zero-padded to M): Y_q(k) = sum_p G_qp(f_k) X_p(k) up to [`MARGIN_HZ`] above the top band, G linear in
+/// f between the solve frequencies, then the first `n` samples of the inverse FFT. `pieces`
+/// is used as the FFT's work space.
+fn rail_under_moving_load(
+    rail: &MovingReceptance,
+    first_node: usize,
+    mut pieces: Vec<Vec<f64>>,
+    sample_rate_hz: f64,
+    n: usize,
+) -> Result<Vec<Vec<f64>>, NoiseError> {
+    let np = pieces.len();
+    let m = pieces.first().map_or(2, |p| p.len());
+    let mut planner = realfft::RealFftPlanner::<f64>::new();
+    let forward = planner.plan_fft_forward(m);
+    let inverse = planner.plan_fft_inverse(m);
+    let n_bins = m / 2 + 1;
+    let df = sample_rate_hz / m as f64;
+    let last_bin = (((rail.top_hz + MARGIN_HZ) / df).ceil() as usize).min(n_bins - 1);
+    // X_p(k), bin by bin: `spectra[k * np + p]` for k <= last_bin.
+    let mut spectra = vec![c64::new(0.0, 0.0); (last_bin + 1) * np];
+    let mut out = forward.make_output_vec();
+    let mut scratch = forward.make_scratch_vec();
+    for (p, piece) in pieces.iter_mut().enumerate() {
+        forward
+            .process_with_scratch(piece, &mut out, &mut scratch)
+            .map_err(NoiseError::Fft)?;
+        for (k, z) in out[..=last_bin].iter().enumerate() {
+            spectra[k * np + p] = *z;
+        }
+    }
+    let mut rail_spectra = vec![vec![c64::new(0.0, 0.0); n_bins]; np];
+    let mut interval = ReceptanceInterval::default();
+    for k in 1..=last_bin {
+        let t = interval.locate(rail, k as f64 * df, first_node, np);
+        let x = &spectra[k * np..(k + 1) * np];
+        for (q, row) in rail_spectra.iter_mut().enumerate() {
+            let (ga, gb) = (&interval.ga[q * np..], &interval.gb[q * np..]);
+            let mut y = c64::new(0.0, 0.0);
+            for ((ga, gb), s) in ga.iter().zip(gb).zip(x) {
+                y += (ga * (1.0 - t) + gb * t) * s;
+            }
+            row[k] = y;
+        }
+    }
+    let mut scratch = inverse.make_scratch_vec();
+    rail_spectra
+        .iter_mut()
+        .zip(pieces.iter_mut())
+        .map(|(spec, series)| {
+            // The DC and Nyquist bins must be real for the inverse real FFT.
+            spec[0] = c64::new(0.0, 0.0);
+            spec[n_bins - 1] = c64::new(spec[n_bins - 1].re, 0.0);
+            inverse
+                .process_with_scratch(spec, series, &mut scratch)
+                .map_err(NoiseError::Fft)?;
+            Ok(series.iter().take(n).map(|v| v / m as f64).collect())
+        })
+        .collect()
+}
+
+/// The two solve frequencies around a bin's frequency and their receptances among the
+/// touched nodes, copied row by row (G_qp at `[q * P + p]`) when a bin enters a new interval.
+#[derive(Default)]
+struct ReceptanceInterval {
+    /// Indices of the lower and upper solve frequencies (`None` before the first bin).
+    at: Option<(usize, usize)>,
+    ga: Vec<c64>,
+    gb: Vec<c64>,
+}
+
+impl ReceptanceInterval {
+    /// Moves to the interval of `f_hz` among `rail`'s solve frequencies (constant beyond the
+    /// outermost), for the `np` nodes from `first_node`; returns the weight t of the upper
+    /// frequency (G = (1 - t) G_a + t G_b).
+    fn locate(&mut self, rail: &MovingReceptance, f_hz: f64, first_node: usize, np: usize) -> f64 {
+        let freqs = rail.freqs_hz;
+        let j = freqs.partition_point(|&x| x <= f_hz);
+        let (a, b, t) = if j == 0 {
+            (0, 0, 0.0)
+        } else if j == freqs.len() {
+            (j - 1, j - 1, 0.0)
+        } else {
+            (j - 1, j, (f_hz - freqs[j - 1]) / (freqs[j] - freqs[j - 1]))
+        };
+        if self.at != Some((a, b)) {
+            let rows = |g: &Mat<c64>, out: &mut Vec<c64>| {
+                out.clear();
+                for q in first_node..first_node + np {
+                    out.extend((first_node..first_node + np).map(|p| g[(q, p)]));
+                }
+            };
+            rows(rail.receptance_m_per_n[a], &mut self.ga);
+            rows(rail.receptance_m_per_n[b], &mut self.gb);
+            self.at = Some((a, b));
+        }
+        t
+    }
 }
 
 /// The wheel's and the contact's share [(alpha_W + alpha_C) * g](t), g = F - `mean`, with the

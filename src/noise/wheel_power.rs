@@ -43,10 +43,10 @@ use crate::signal::analysis::MIN_BINS_PER_BAND;
 use crate::signal::bands::bands_between;
 use crate::signal::weighting::a_weighting_db;
 use crate::wheel::radiation::RadiationCacheStatus;
-use crate::wheel::radiation::WheelRadiation;
+use crate::wheel::radiation::{OrderRadiation, WheelRadiation};
 use crate::wheel::{ModeFamily, WheelModalBasis};
 use faer::c64;
-use realfft::RealFftPlanner;
+use realfft::{RealFftPlanner, RealToComplex};
 
 /// BEM frequencies per one-third-octave band: the centres of two equal logarithmic halves
 /// (12 % apart). The wheel's power matrices are interpolated linearly between them; at the
@@ -136,6 +136,12 @@ fn interpolation(fs: &[f64], f: f64) -> [(usize, f64); 2] {
 /// (one series per state of `modes`, sqrt(kg) m/s) sampled at `sample_rate_hz`, the wheel
 /// centre at `wheel_position_m` per sample and running radius `radius_m`. `modes` must have
 /// been built from `basis.modes()` in order, and `radiation` from `basis`.
+///
+/// In steps: the inputs checked and the FFT length chosen ([`check_inputs`]), the fixed-frame
+/// coordinates ([`fixed_frame_coordinates`]), the emission in time
+/// ([`emission_a_weighted_w`]), the spectra of the coordinates up to the highest band
+/// ([`OrderSpectra::new`]), then the quadratic forms summed over each band's bins
+/// ([`BandPowers::accumulate`]).
 #[allow(clippy::too_many_arguments)]
 pub fn wheel_band_power(
     basis: &WheelModalBasis,
@@ -147,6 +153,90 @@ pub fn wheel_band_power(
     sample_rate_hz: f64,
     bands: &[ThirdOctaveBand],
 ) -> Result<WheelPower, NoiseError> {
+    let m = check_inputs(
+        basis,
+        radiation,
+        modes,
+        velocity,
+        wheel_position_m,
+        radius_m,
+        sample_rate_hz,
+        bands,
+    )?;
+    let fixed = fixed_frame_coordinates(basis, modes, velocity, wheel_position_m, radius_m)?;
+    let emission = emission_a_weighted_w(basis, radiation, &fixed, wheel_position_m.len());
+    let grid = BinGrid {
+        df_hz: sample_rate_hz / m as f64,
+        n_bins: m / 2 + 1,
+    };
+    let last_bin = bands.iter().map(|b| grid.range(b).1).max().unwrap_or(0);
+    let fft = RealFftPlanner::<f64>::new().plan_fft_forward(m);
+    let spectra = radiation
+        .orders
+        .iter()
+        .map(|o| OrderSpectra::new(o, &fixed, fft.as_ref(), last_bin))
+        .collect::<Result<Vec<_>, _>>()?;
+    let mut powers = BandPowers::new(bands.len());
+    let families: Vec<Vec<bool>> = radiation
+        .orders
+        .iter()
+        .map(|o| {
+            o.modes
+                .iter()
+                .map(|&j| basis.modes()[j].family == ModeFamily::Axial)
+                .collect()
+        })
+        .collect();
+    let scale = 2.0 / (wheel_position_m.len() as f64 * m as f64);
+    let mut w = Vec::new();
+    for (b, band) in bands.iter().enumerate() {
+        let (k0, k1) = grid.range(band);
+        for kb in k0..=k1 {
+            let frac = grid.overlap(band, kb);
+            if frac == 0.0 {
+                continue;
+            }
+            let ck = if kb == 0 || kb == grid.n_bins - 1 {
+                1.0
+            } else {
+                2.0
+            };
+            let weight = frac * ck * scale;
+            let interp = interpolation(&radiation.frequencies_hz, kb as f64 * grid.df_hz);
+            for ((o, s), axial) in radiation.orders.iter().zip(&spectra).zip(&families) {
+                interpolated_power(o, interp, &mut w);
+                for member in s.members.iter().flatten() {
+                    let x = &member[kb * s.modes..(kb + 1) * s.modes];
+                    if x.iter().all(|z| z.re == 0.0 && z.im == 0.0) {
+                        continue;
+                    }
+                    powers.accumulate(b, x, &w, axial, weight);
+                }
+            }
+        }
+    }
+    Ok(WheelPower {
+        bands: bands.to_vec(),
+        axial_power_w: powers.axial,
+        radial_power_w: powers.radial,
+        cross_mode_power_w: powers.cross,
+        emission_a_weighted_w: emission,
+    })
+}
+
+/// The checks of [`wheel_band_power`]'s inputs; returns the FFT length M (at least
+/// [`MIN_BINS_PER_BAND`] bins in the lowest band, at least the window).
+#[allow(clippy::too_many_arguments)]
+fn check_inputs(
+    basis: &WheelModalBasis,
+    radiation: &WheelRadiation,
+    modes: &WheelModes,
+    velocity: &[Vec<f64>],
+    wheel_position_m: &[f64],
+    radius_m: f64,
+    sample_rate_hz: f64,
+    bands: &[ThirdOctaveBand],
+) -> Result<usize, NoiseError> {
     let invalid = |what: &str, value: String, expected: &str| {
         Err(NoiseError::Invalid(InvalidValue::new(
             format!("wheel sound power: {what}"),
@@ -211,9 +301,6 @@ pub fn wheel_band_power(
         ))
     })?;
     let wanted = (sample_rate_hz / (lowest.bandwidth_hz() / MIN_BINS_PER_BAND)).ceil() as usize;
-    let m = smooth_even_len(n.max(wanted));
-    let df = sample_rate_hz / m as f64;
-    let n_bins = m / 2 + 1;
     if let Some(top) = bands.last()
         && top.upper_edge_hz() > sample_rate_hz / 2.0
     {
@@ -223,10 +310,31 @@ pub fn wheel_band_power(
             "below the Nyquist frequency of the time step",
         );
     }
+    Ok(smooth_even_len(n.max(wanted)))
+}
 
-    // Fixed-frame coordinates: per basis mode, [cos, sin] series (sin empty for n = 0).
+/// The fixed-frame coordinates per basis mode, [cos, sin] series (sin `None` for n = 0):
+/// p_c = q'_c cos n alpha - q'_s sin n alpha, p_s = q'_c sin n alpha + q'_s cos n alpha with
+/// alpha = (x - x(0)) / R (module documentation). cos and sin of n alpha are computed once
+/// per order present.
+fn fixed_frame_coordinates(
+    basis: &WheelModalBasis,
+    modes: &WheelModes,
+    velocity: &[Vec<f64>],
+    wheel_position_m: &[f64],
+    radius_m: f64,
+) -> Result<Vec<[Option<Vec<f64>>; 2]>, NoiseError> {
+    let invalid = |k: usize, value: &str| {
+        Err(NoiseError::Invalid(InvalidValue::new(
+            format!("wheel sound power: wheel state {k}"),
+            value,
+            "cos and sin members in pairs",
+        )))
+    };
+    let bm = basis.modes();
     let x0 = wheel_position_m[0];
     let mut fixed: Vec<[Option<Vec<f64>>; 2]> = vec![[None, None]; bm.len()];
+    let mut rotations: Vec<(usize, Vec<(f64, f64)>)> = Vec::new();
     let states = modes.mode_of_state();
     let members = modes.members();
     let mut k = 0;
@@ -239,39 +347,50 @@ pub fn wheel_band_power(
             }
             Member::Cos => {
                 if members.get(k + 1) != Some(&Member::Sin) || states[k + 1] != j {
-                    return invalid(
-                        &format!("wheel state {k}"),
-                        "a cos member without its sin twin".into(),
-                        "cos and sin members in pairs",
-                    );
+                    return invalid(k, "a cos member without its sin twin");
                 }
-                let order = bm[j].nodal_diameters as f64;
+                let order = bm[j].nodal_diameters;
+                let at = match rotations.iter().position(|(n, _)| *n == order) {
+                    Some(i) => i,
+                    None => {
+                        let n = order as f64;
+                        let sc = wheel_position_m
+                            .iter()
+                            .map(|x| (n * (x - x0) / radius_m).sin_cos())
+                            .collect();
+                        rotations.push((order, sc));
+                        rotations.len() - 1
+                    }
+                };
                 let (qc, qs) = (&velocity[k], &velocity[k + 1]);
-                let (mut pc, mut ps) = (Vec::with_capacity(n), Vec::with_capacity(n));
-                for i in 0..n {
-                    let (s, c) = (order * (wheel_position_m[i] - x0) / radius_m).sin_cos();
-                    pc.push(qc[i] * c - qs[i] * s);
-                    ps.push(qc[i] * s + qs[i] * c);
-                }
+                let (pc, ps) = rotations[at]
+                    .1
+                    .iter()
+                    .zip(qc.iter().zip(qs))
+                    .map(|(&(s, c), (&qc, &qs))| (qc * c - qs * s, qc * s + qs * c))
+                    .unzip();
                 fixed[j] = [Some(pc), Some(ps)];
                 k += 2;
             }
-            Member::Sin => {
-                return invalid(
-                    &format!("wheel state {k}"),
-                    "a sin member without its cos".into(),
-                    "cos and sin members in pairs",
-                );
-            }
+            Member::Sin => return invalid(k, "a sin member without its cos"),
         }
     }
+    Ok(fixed)
+}
 
-    // The emission in time: each mode's A-weighted power at its natural frequency with its
-    // instantaneous squared velocity (mean removed, as for the spectra).
+/// The emission in time: each mode's A-weighted power at its natural frequency with its
+/// instantaneous squared velocity (mean removed, as for the spectra), W per sample
+/// ([`WheelPower::emission_a_weighted_w`]), `n` samples.
+fn emission_a_weighted_w(
+    basis: &WheelModalBasis,
+    radiation: &WheelRadiation,
+    fixed: &[[Option<Vec<f64>>; 2]],
+    n: usize,
+) -> Vec<f64> {
     let fs = &radiation.frequencies_hz;
     let mut emission = vec![0.0; n];
     for (j, pair) in fixed.iter().enumerate() {
-        let f_j = bm[j].frequency_hz;
+        let f_j = basis.modes()[j].frequency_hz;
         let w_j: f64 = interpolation(fs, f_j)
             .iter()
             .map(|&(f, t)| t * radiation.mode_power_w(j, f))
@@ -285,90 +404,133 @@ pub fn wheel_band_power(
             }
         }
     }
+    emission
+}
 
-    // FFTs (mean removed, zero-padded to m).
-    let mut planner = RealFftPlanner::<f64>::new();
-    let fft = planner.plan_fft_forward(m);
-    let mut spectra: Vec<[Option<Vec<c64>>; 2]> = vec![[None, None]; bm.len()];
-    for (j, pair) in fixed.iter().enumerate() {
-        for (c, series) in pair.iter().enumerate() {
-            if let Some(x) = series {
-                let mean = x.iter().sum::<f64>() / n as f64;
-                let mut input = fft.make_input_vec();
+/// The FFT bins of length M at `df_hz` spacing, as the bands cut them.
+struct BinGrid {
+    /// Bin width, Hz.
+    df_hz: f64,
+    /// M / 2 + 1.
+    n_bins: usize,
+}
+
+impl BinGrid {
+    /// First and last bin touching `band` (the bins centred nearest its edges).
+    fn range(&self, band: &ThirdOctaveBand) -> (usize, usize) {
+        let (lo, hi) = (band.lower_edge_hz(), band.upper_edge_hz());
+        let k0 = ((lo / self.df_hz + 0.5).floor() as usize).min(self.n_bins - 1);
+        let k1 = ((hi / self.df_hz + 0.5).floor() as usize).min(self.n_bins - 1);
+        (k0, k1)
+    }
+
+    /// The fraction of bin `kb`'s interval [(k - 1/2) df, (k + 1/2) df] inside `band`.
+    fn overlap(&self, band: &ThirdOctaveBand, kb: usize) -> f64 {
+        let (lo, hi) = (band.lower_edge_hz(), band.upper_edge_hz());
+        let df = self.df_hz;
+        let (a, c) = ((kb as f64 - 0.5) * df, (kb as f64 + 0.5) * df);
+        ((hi.min(c) - lo.max(a)) / df).clamp(0.0, 1.0)
+    }
+}
+
+/// The spectra P_k of the fixed-frame coordinates of one order's modes (mean removed,
+/// zero-padded to M), laid out bin by bin for the quadratic forms.
+struct OrderSpectra {
+    /// Modes of the order.
+    modes: usize,
+    /// Per member (cos, sin), `[bin][mode]` for bins 0 ..= the last needed; `None` when no
+    /// mode of the order has that member (the sin of n = 0); a mode without it reads 0.
+    members: [Option<Vec<c64>>; 2],
+}
+
+impl OrderSpectra {
+    /// The spectra of `order`'s modes from their coordinates `fixed` by `fft` (of length M),
+    /// bins 0 ..= `last_bin`.
+    fn new(
+        order: &OrderRadiation,
+        fixed: &[[Option<Vec<f64>>; 2]],
+        fft: &dyn RealToComplex<f64>,
+        last_bin: usize,
+    ) -> Result<Self, NoiseError> {
+        let mut input = fft.make_input_vec();
+        let mut output = fft.make_output_vec();
+        let mut scratch = fft.make_scratch_vec();
+        let mo = order.modes.len();
+        let bins = last_bin + 1;
+        let mut members = [None, None];
+        for (c, slot) in members.iter_mut().enumerate() {
+            if order.modes.iter().all(|&j| fixed[j][c].is_none()) {
+                continue;
+            }
+            let mut layout = vec![c64::new(0.0, 0.0); bins * mo];
+            for (p, &j) in order.modes.iter().enumerate() {
+                let Some(x) = &fixed[j][c] else { continue };
+                let mean = x.iter().sum::<f64>() / x.len() as f64;
                 for (slot, v) in input.iter_mut().zip(x) {
                     *slot = v - mean;
                 }
-                let mut out = fft.make_output_vec();
-                fft.process(&mut input, &mut out).map_err(NoiseError::Fft)?;
-                spectra[j][c] = Some(out.into_iter().map(|z| c64::new(z.re, z.im)).collect());
+                input[x.len()..].fill(0.0);
+                fft.process_with_scratch(&mut input, &mut output, &mut scratch)
+                    .map_err(NoiseError::Fft)?;
+                for (kb, z) in output[..bins].iter().enumerate() {
+                    layout[kb * mo + p] = c64::new(z.re, z.im);
+                }
             }
+            *slot = Some(layout);
+        }
+        Ok(Self { modes: mo, members })
+    }
+}
+
+/// W_n(f) of `order` interpolated with `interp` ([`interpolation`]) into `w` (row-major).
+fn interpolated_power(order: &OrderRadiation, interp: [(usize, f64); 2], w: &mut Vec<c64>) {
+    let mo = order.modes.len();
+    w.clear();
+    w.extend((0..mo * mo).map(|pq| {
+        interp
+            .iter()
+            .map(|&(f, t)| order.power_w[f][pq] * t)
+            .sum::<c64>()
+    }));
+}
+
+/// The band powers being summed, W.
+struct BandPowers {
+    axial: Vec<f64>,
+    radial: Vec<f64>,
+    cross: Vec<f64>,
+}
+
+impl BandPowers {
+    fn new(bands: usize) -> Self {
+        Self {
+            axial: vec![0.0; bands],
+            radial: vec![0.0; bands],
+            cross: vec![0.0; bands],
         }
     }
 
-    let scale = 2.0 / (n as f64 * m as f64);
-    let mut axial = vec![0.0; bands.len()];
-    let mut radial = vec![0.0; bands.len()];
-    let mut cross = vec![0.0; bands.len()];
-    for (b, band) in bands.iter().enumerate() {
-        let (lo, hi) = (band.lower_edge_hz(), band.upper_edge_hz());
-        let k0 = ((lo / df + 0.5).floor() as usize).min(n_bins - 1);
-        let k1 = ((hi / df + 0.5).floor() as usize).min(n_bins - 1);
-        for kb in k0..=k1 {
-            let (a, c) = ((kb as f64 - 0.5) * df, (kb as f64 + 0.5) * df);
-            let frac = ((hi.min(c) - lo.max(a)) / df).clamp(0.0, 1.0);
-            if frac == 0.0 {
-                continue;
-            }
-            let ck = if kb == 0 || kb == n_bins - 1 {
-                1.0
-            } else {
-                2.0
-            };
-            let weight = frac * ck * scale;
-            let interp = interpolation(fs, kb as f64 * df);
-            for o in &radiation.orders {
-                let mo = o.modes.len();
-                for member in [0usize, 1] {
-                    let x: Vec<c64> = o
-                        .modes
-                        .iter()
-                        .map(|&j| {
-                            spectra[j][member]
-                                .as_ref()
-                                .map_or(c64::new(0.0, 0.0), |s| s[kb])
-                        })
-                        .collect();
-                    if x.iter().all(|z| z.re == 0.0 && z.im == 0.0) {
-                        continue;
+    /// Adds `weight` Re(x_p^* W_pq x_q) for every pair of one order's modes to band `b`:
+    /// to the axial or radial family (`axial[p]`), half to each between families, and the
+    /// terms p != q also to the cross-mode power.
+    fn accumulate(&mut self, b: usize, x: &[c64], w: &[c64], axial: &[bool], weight: f64) {
+        let mo = x.len();
+        for (p, (xp, &fa)) in x.iter().zip(axial).enumerate() {
+            let row = &w[p * mo..(p + 1) * mo];
+            for (q, ((xq, &fb), wpq)) in x.iter().zip(axial).zip(row).enumerate() {
+                let term = (xp.conj() * wpq * xq).re * weight;
+                match (fa, fb) {
+                    (true, true) => self.axial[b] += term,
+                    (false, false) => self.radial[b] += term,
+                    _ => {
+                        self.axial[b] += 0.5 * term;
+                        self.radial[b] += 0.5 * term;
                     }
-                    for p in 0..mo {
-                        for q in 0..mo {
-                            let w: c64 = interp.iter().map(|&(f, t)| o.power(f, p, q) * t).sum();
-                            let term = (x[p].conj() * w * x[q]).re * weight;
-                            let fa = bm[o.modes[p]].family == ModeFamily::Axial;
-                            let fb = bm[o.modes[q]].family == ModeFamily::Axial;
-                            match (fa, fb) {
-                                (true, true) => axial[b] += term,
-                                (false, false) => radial[b] += term,
-                                _ => {
-                                    axial[b] += 0.5 * term;
-                                    radial[b] += 0.5 * term;
-                                }
-                            }
-                            if p != q {
-                                cross[b] += term;
-                            }
-                        }
-                    }
+                }
+                if p != q {
+                    self.cross[b] += term;
                 }
             }
         }
     }
-    Ok(WheelPower {
-        bands: bands.to_vec(),
-        axial_power_w: axial,
-        radial_power_w: radial,
-        cross_mode_power_w: cross,
-        emission_a_weighted_w: emission,
-    })
 }

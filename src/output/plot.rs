@@ -227,14 +227,18 @@ impl LineChart {
         })
     }
 
-    /// Render as both `stem.png` and `stem.svg` in `dir`.
+    /// Render as both `stem.png` and `stem.svg` in `dir` (the two in parallel; each file is
+    /// the same as rendered alone).
     pub fn save_png_and_svg(&self, dir: &Path, stem: &str) -> Result<()> {
-        self.save(&dir.join(format!("{stem}.png")))?;
-        self.save(&dir.join(format!("{stem}.svg")))
+        let (png, svg) = rayon::join(
+            || self.save(&dir.join(format!("{stem}.png"))),
+            || self.save(&dir.join(format!("{stem}.svg"))),
+        );
+        png.and(svg)
     }
 
     /// Render `charts` side by side, `columns` per row, into one `stem.png` and `stem.svg`
-    /// in `dir` (each panel [`SIZE`]).
+    /// in `dir` (each panel [`SIZE`]; the two files in parallel).
     pub fn save_panels_png_and_svg(
         charts: &[LineChart],
         columns: usize,
@@ -260,22 +264,29 @@ impl LineChart {
             }
             root.present().map_err(|e| anyhow!("{e}"))
         }
-        produce_atomic(&dir.join(format!("{stem}.png")), |tmp| {
-            draw(
-                BitMapBackend::new(tmp, size).into_drawing_area(),
-                charts,
-                rows,
-                columns,
-            )
-        })?;
-        produce_atomic(&dir.join(format!("{stem}.svg")), |tmp| {
-            draw(
-                SVGBackend::new(tmp, size).into_drawing_area(),
-                charts,
-                rows,
-                columns,
-            )
-        })
+        let (png, svg) = rayon::join(
+            || {
+                produce_atomic(&dir.join(format!("{stem}.png")), |tmp| {
+                    draw(
+                        BitMapBackend::new(tmp, size).into_drawing_area(),
+                        charts,
+                        rows,
+                        columns,
+                    )
+                })
+            },
+            || {
+                produce_atomic(&dir.join(format!("{stem}.svg")), |tmp| {
+                    draw(
+                        SVGBackend::new(tmp, size).into_drawing_area(),
+                        charts,
+                        rows,
+                        columns,
+                    )
+                })
+            },
+        );
+        png.and(svg)
     }
 
     /// The data range of an axis: fixed, or the span of the finite (positive, for log) data

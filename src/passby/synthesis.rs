@@ -134,6 +134,7 @@ pub struct Unrolled {
 
 impl Unrolled {
     /// e(t), linear between samples; held at the end values outside the span.
+    #[inline]
     pub fn at(&self, t_s: f64) -> f64 {
         let u = (t_s * self.rate_hz - self.first_index).max(0.0);
         let last = self.values.len() - 2;
@@ -433,6 +434,11 @@ pub fn pass_by(
 /// `grid` ([`pass_by`], which this computes, with every source of the given `directivity`
 /// evaluated at the emission geometry: d = `geometry.distance_m` across the track, r = c0 u),
 /// and the number of sources kept.
+///
+/// In steps: the inputs checked ([`check_inputs`]), the sources that matter kept with their
+/// A-weighted powers ([`KeptSources::select`]), each envelope laid out over the emission
+/// times ([`envelopes_over_emission`]), then the sum over sources of each reception time
+/// ([`sum_over_sources`]).
 pub fn a_weighted_p2(
     offsets_m: &[f64],
     emissions: &[Emission],
@@ -442,7 +448,30 @@ pub fn a_weighted_p2(
     directivity: Directivity,
     grid: TimeGrid,
 ) -> Result<(Vec<Vec<f64>>, usize), PassByError> {
-    use rayon::prelude::*;
+    let rho_c = check_inputs(offsets_m, emissions, band_centres_hz, speed_m_s, geometry, grid)?;
+    let sources = KeptSources::select(offsets_m, emissions, band_centres_hz);
+    let path = SourcePath {
+        speed_m_s,
+        sound_speed_m_s: geometry.medium.sound_speed_m_s,
+        distance2_m2: geometry.distance_m.powi(2) + geometry.height_m.powi(2),
+        lateral_m: geometry.distance_m,
+        ground_factor: power_to_pressure_squared(rho_c, 1.0, geometry.ground),
+        directivity,
+    };
+    let unrolled = envelopes_over_emission(emissions, &sources.offsets_m, &path, grid);
+    let p2 = sum_over_sources(&sources, &unrolled, &path, grid);
+    Ok((p2, sources.offsets_m.len()))
+}
+
+/// The checks of [`a_weighted_p2`]'s inputs; returns rho0 c0 of the air, Pa s/m.
+fn check_inputs(
+    offsets_m: &[f64],
+    emissions: &[Emission],
+    band_centres_hz: &[f64],
+    speed_m_s: f64,
+    geometry: &PassByGeometry,
+    grid: TimeGrid,
+) -> Result<f64, PassByError> {
     positive("speed (m/s)", speed_m_s)?;
     positive("receiver distance (m)", geometry.distance_m)?;
     positive("time step (s)", grid.step_s)?;
@@ -483,87 +512,185 @@ pub fn a_weighted_p2(
             ));
         }
     }
-    // A-weighted power per emission and source; the sources that matter.
-    let powers: Vec<Vec<f64>> = emissions
-        .iter()
-        .map(|e| e.a_weighted_power_w(band_centres_hz))
-        .collect();
-    let mut keep = vec![false; offsets_m.len()];
-    for p in &powers {
-        let total: f64 = p.iter().sum();
-        let mut order: Vec<usize> = (0..p.len()).collect();
-        order.sort_by(|&a, &b| p[a].total_cmp(&p[b]).then(a.cmp(&b)));
-        let mut dropped = 0.0;
-        for &i in &order {
-            dropped += p[i];
-            if dropped > DROPPED_POWER_FRACTION * total {
-                keep[i] = true;
+    Ok(rho_c)
+}
+
+/// The sources that matter in some emission ([`DROPPED_POWER_FRACTION`]), in their given
+/// order, with their A-weighted powers.
+struct KeptSources {
+    /// Offsets from the wheel, m.
+    offsets_m: Vec<f64>,
+    /// A-weighted power W_A per emission and kept source, W: `power_w[emission][source]`.
+    power_w: Vec<Vec<f64>>,
+}
+
+impl KeptSources {
+    /// Per emission the sources sorted by A-weighted power, dropped from the weakest while
+    /// their sum stays within [`DROPPED_POWER_FRACTION`] of the total; a source is kept if
+    /// some emission keeps it.
+    fn select(offsets_m: &[f64], emissions: &[Emission], band_centres_hz: &[f64]) -> Self {
+        let powers: Vec<Vec<f64>> = emissions
+            .iter()
+            .map(|e| e.a_weighted_power_w(band_centres_hz))
+            .collect();
+        let mut keep = vec![false; offsets_m.len()];
+        for p in &powers {
+            let total: f64 = p.iter().sum();
+            let mut order: Vec<usize> = (0..p.len()).collect();
+            order.sort_by(|&a, &b| p[a].total_cmp(&p[b]).then(a.cmp(&b)));
+            let mut dropped = 0.0;
+            for &i in &order {
+                dropped += p[i];
+                if dropped > DROPPED_POWER_FRACTION * total {
+                    keep[i] = true;
+                }
+            }
+        }
+        let kept: Vec<usize> = (0..offsets_m.len()).filter(|&i| keep[i]).collect();
+        Self {
+            offsets_m: kept.iter().map(|&i| offsets_m[i]).collect(),
+            power_w: powers
+                .iter()
+                .map(|p| kept.iter().map(|&i| p[i]).collect())
+                .collect(),
+        }
+    }
+}
+
+/// A source's path past the microphone and what its sound meets on the way: the
+/// source-independent constants of the sum over sources.
+struct SourcePath {
+    /// V, m/s.
+    speed_m_s: f64,
+    /// c0, m/s.
+    sound_speed_m_s: f64,
+    /// D^2 = d^2 + z^2, m^2.
+    distance2_m2: f64,
+    /// d, the horizontal distance across the track, m (for the directivity).
+    lateral_m: f64,
+    /// g rho0 c0 / (4 pi), Pa^2 m^2 / W ([`power_to_pressure_squared`] at 1 m).
+    ground_factor: f64,
+    directivity: Directivity,
+}
+
+impl SourcePath {
+    /// For the reception times `times_s` and a source at `offset_m` from the wheel: the
+    /// propagation factor g rho0 c0 D(theta) / (4 pi r^2) / (1 + V x / (r c0)) into `gain`
+    /// and the emission time t - u into `emitted_s` (the delay u as in [`pass_by`]). One
+    /// loop without branches per directivity, so that the square roots and divisions run
+    /// on vector registers.
+    fn geometry(&self, offset_m: f64, times_s: &[f64], gain: &mut [f64], emitted_s: &mut [f64]) {
+        let (v, c0, d2) = (self.speed_m_s, self.sound_speed_m_s, self.distance2_m2);
+        let (c2, k_g, lateral) = (c0 * c0, self.ground_factor, self.lateral_m);
+        let delay = |t: f64| {
+            let big_x = v * t + offset_m;
+            let u = (big_x * big_x + d2)
+                / ((c2 * big_x * big_x + (c2 - v * v) * d2).sqrt() + v * big_x);
+            (big_x - v * u, c0 * u, u)
+        };
+        let out = gain.iter_mut().zip(emitted_s.iter_mut()).zip(times_s);
+        match self.directivity {
+            Directivity::Omni => {
+                for ((g, te), &t) in out {
+                    let (x, r, u) = delay(t);
+                    *g = k_g / (r * r + v * x * r / c0);
+                    *te = t - u;
+                }
+            }
+            Directivity::LateralDipole => {
+                for ((g, te), &t) in out {
+                    let (x, r, u) = delay(t);
+                    *g = k_g / (r * r + v * x * r / c0) * (3.0 * (lateral / r).powi(2));
+                    *te = t - u;
+                }
             }
         }
     }
-    let kept: Vec<usize> = (0..offsets_m.len()).filter(|&i| keep[i]).collect();
-    let offsets: Vec<f64> = kept.iter().map(|&i| offsets_m[i]).collect();
-    let kept_power: Vec<Vec<f64>> = powers
-        .iter()
-        .map(|p| kept.iter().map(|&i| p[i]).collect())
-        .collect();
-    let d2 = geometry.distance_m.powi(2) + geometry.height_m.powi(2);
-    let lateral = geometry.distance_m;
-    let (v, c2) = (speed_m_s, c0 * c0);
-    let time_s = grid.times_s();
-    let ne = emissions.len();
-    // Emission times lie between the first reception time less the longest delay and the
-    // last reception time; each envelope is laid out over that span once.
-    let far = time_s
-        .first()
-        .zip(time_s.last())
-        .map_or(0.0, |(a, b)| (v * a).abs().max((v * b).abs()))
-        + offsets.iter().fold(0.0, |m: f64, o| m.max(o.abs()))
-        + d2.sqrt();
+}
+
+/// Each emission's envelope laid out over the emission times of `grid`: from the first
+/// reception time less the longest delay (the farthest source at the ends of the range,
+/// approaching at c0 - V) to the last reception time.
+fn envelopes_over_emission(
+    emissions: &[Emission],
+    offsets_m: &[f64],
+    path: &SourcePath,
+    grid: TimeGrid,
+) -> Vec<Option<Unrolled>> {
+    let (v, c0) = (path.speed_m_s, path.sound_speed_m_s);
+    let last_s = grid.start_s + (grid.samples - 1) as f64 * grid.step_s;
+    let far = (v * grid.start_s).abs().max((v * last_s).abs())
+        + offsets_m.iter().fold(0.0, |m: f64, o| m.max(o.abs()))
+        + path.distance2_m2.sqrt();
     let te_span = (
         grid.start_s - far / (c0 - v) - grid.step_s,
         grid.start_s + grid.samples as f64 * grid.step_s,
     );
-    let unrolled: Vec<Option<Unrolled>> = emissions
+    emissions
         .iter()
         .map(|e| e.envelope.as_ref().map(|env| env.unrolled(te_span)))
-        .collect();
-    let k_g = power_to_pressure_squared(rho_c, 1.0, geometry.ground);
-    // Reception times in chunks, in parallel; within a chunk the sources in their order, so
-    // every sample's sum runs over the sources in the same order whatever the threads.
-    const CHUNK: usize = 512;
-    let mut a_p2 = vec![0.0; grid.samples * ne];
-    a_p2.par_chunks_mut(CHUNK * ne.max(1))
-        .zip(time_s.par_chunks(CHUNK))
-        .for_each(|(out, times)| {
-            for (k, &o) in offsets.iter().enumerate() {
-                for (j, &t) in times.iter().enumerate() {
-                    let big_x = v * t + o;
-                    let u = (big_x * big_x + d2)
-                        / ((c2 * big_x * big_x + (c2 - v * v) * d2).sqrt() + v * big_x);
-                    let x = big_x - v * u;
-                    let r = c0 * u;
-                    // g rho0 c0 / (4 pi r^2) / (1 + V x / (r c0)), times the directivity.
-                    let g = match directivity {
-                        Directivity::Omni => k_g / (r * r + v * x * r / c0),
-                        _ => k_g / (r * r + v * x * r / c0) * directivity.factor(lateral, r),
-                    };
-                    let te = t - u;
-                    for ((acc, env), p) in out[j * ne..(j + 1) * ne]
-                        .iter_mut()
-                        .zip(&unrolled)
-                        .zip(&kept_power)
-                    {
-                        let e = env.as_ref().map_or(1.0, |env| env.at(te));
-                        *acc += p[k] * e * g;
+        .collect()
+}
+
+/// Reception times per block of the sum over sources: 512 times make 4 kB per geometry
+/// array (in the first-level cache) and enough blocks to share among threads.
+const TIMES_PER_BLOCK: usize = 512;
+
+/// p_A^2(t) of each emission, Pa^2: sum over the kept sources of W_A e(t - u) times the
+/// propagation factor ([`SourcePath::geometry`]). Blocks of reception times run in parallel;
+/// within a block the sources in their order, the geometry of a source computed once for
+/// all emissions, so that every sample's sum runs over the sources in the same order
+/// whatever the threads.
+fn sum_over_sources(
+    sources: &KeptSources,
+    unrolled: &[Option<Unrolled>],
+    path: &SourcePath,
+    grid: TimeGrid,
+) -> Vec<Vec<f64>> {
+    use rayon::prelude::*;
+    let time_s = grid.times_s();
+    let ne = unrolled.len();
+    let blocks: Vec<Vec<f64>> = time_s
+        .par_chunks(TIMES_PER_BLOCK)
+        .map(|times| {
+            let len = times.len();
+            let mut out = vec![0.0; len * ne];
+            let mut gain = [0.0; TIMES_PER_BLOCK];
+            let mut emitted = [0.0; TIMES_PER_BLOCK];
+            let (gain, emitted) = (&mut gain[..len], &mut emitted[..len]);
+            for (k, &o) in sources.offsets_m.iter().enumerate() {
+                path.geometry(o, times, gain, emitted);
+                for ((acc, env), p) in out
+                    .chunks_exact_mut(len)
+                    .zip(unrolled)
+                    .zip(&sources.power_w)
+                {
+                    let p = p[k];
+                    match env {
+                        None => acc.iter_mut().zip(&*gain).for_each(|(a, g)| *a += p * g),
+                        Some(env) => acc
+                            .iter_mut()
+                            .zip(&*gain)
+                            .zip(&*emitted)
+                            .for_each(|((a, g), te)| *a += p * env.at(*te) * g),
                     }
                 }
             }
-        });
-    let p2 = (0..ne)
-        .map(|e| (0..grid.samples).map(|i| a_p2[i * ne + e]).collect())
+            out
+        })
         .collect();
-    Ok((p2, kept.len()))
+    (0..ne)
+        .map(|e| {
+            blocks
+                .iter()
+                .flat_map(|b| {
+                    let len = b.len() / ne;
+                    &b[e * len..(e + 1) * len]
+                })
+                .copied()
+                .collect()
+        })
+        .collect()
 }
 
 #[cfg(test)]
