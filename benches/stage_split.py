@@ -7,8 +7,9 @@ run spends its time"):
     benches/stage_split.py stacks.txt 400
 
 Each sample goes to the stage of the innermost stage function on its stack (work stolen by a
-rayon thread carries the stack of the thread that stole it, so the BEM and the field-track
-solves are recognised by their own modules first); the time loops are split into flat and
+rayon thread carries the stack of the thread that stole it, so the BEM, the field-track
+solves, the pass-by's sum over sources, the wheel's band power, the equivalent roughness and
+the output files are recognised by their own modules first); the time loops are split into flat and
 baseline by the closure of `simulate_with_stages` they run under, and into non-Hertz and the
 rest by whether the non-Hertz law is on the stack. The second argument, the sampling rate
 in Hz, turns sample counts into CPU seconds."""
@@ -23,12 +24,16 @@ MARKERS = [
     ("wheel basis", "WheelModalBasis>::load_or_compute"),
     ("wheel radiation", "wheel_radiation"),
     ("noise stage (field track)", "NoiseStage::new"),
+    ("analysis (spectra, sound power, eq. roughness)", "noise::wheel_power::"),
+    ("analysis (spectra, sound power, eq. roughness)", "noise::equivalent_roughness::"),
     ("analysis (spectra, sound power, eq. roughness)", "Analysis::model"),
+    ("pass-by", "railimpact::passby::"),
     ("pass-by", "::pass_by"),
     ("geometry", "GeometryStage::new"),
     ("prepare (other)", "Prepared::new"),
     ("time loops", "simulate_cancellable"),
-    ("output (csv, json, plots)", "app::run_cmd::run"),
+    ("output (csv, json, plots)", "railimpact::output::"),
+    ("output (csv, json, plots)", "run_cmd::write_"),
 ]
 BASELINE = "simulate_with_stages::{closure#3}::{closure_env#1}"
 FLAT = "simulate_with_stages::{closure_env#2}"

@@ -136,11 +136,30 @@ impl Unrolled {
     /// e(t), linear between samples; held at the end values outside the span.
     #[inline]
     pub fn at(&self, t_s: f64) -> f64 {
+        let (i, f) = self.position(t_s);
+        self.value(i, f)
+    }
+
+    /// Where `t_s` falls: the sample i before it and the fraction f of the way to the next,
+    /// both clamped to the span.
+    #[inline]
+    fn position(&self, t_s: f64) -> (usize, f64) {
         let u = (t_s * self.rate_hz - self.first_index).max(0.0);
-        let last = self.values.len() - 2;
-        let i = (u as usize).min(last);
-        let f = (u - i as f64).min(1.0);
+        let i = (u as usize).min(self.values.len() - 2);
+        (i, (u - i as f64).min(1.0))
+    }
+
+    /// (1 - f) e_i + f e_{i+1}.
+    #[inline]
+    fn value(&self, i: usize, f: f64) -> f64 {
         self.values[i] * (1.0 - f) + self.values[i + 1] * f
+    }
+
+    /// Whether `other` has the same sample times (then [`Unrolled::position`] is the same).
+    fn same_layout(&self, other: &Unrolled) -> bool {
+        self.first_index == other.first_index
+            && self.rate_hz == other.rate_hz
+            && self.values.len() == other.values.len()
     }
 }
 
@@ -448,7 +467,14 @@ pub fn a_weighted_p2(
     directivity: Directivity,
     grid: TimeGrid,
 ) -> Result<(Vec<Vec<f64>>, usize), PassByError> {
-    let rho_c = check_inputs(offsets_m, emissions, band_centres_hz, speed_m_s, geometry, grid)?;
+    let rho_c = check_inputs(
+        offsets_m,
+        emissions,
+        band_centres_hz,
+        speed_m_s,
+        geometry,
+        grid,
+    )?;
     let sources = KeptSources::select(offsets_m, emissions, band_centres_hz);
     let path = SourcePath {
         speed_m_s,
@@ -576,32 +602,42 @@ struct SourcePath {
 impl SourcePath {
     /// For the reception times `times_s` and a source at `offset_m` from the wheel: the
     /// propagation factor g rho0 c0 D(theta) / (4 pi r^2) / (1 + V x / (r c0)) into `gain`
-    /// and the emission time t - u into `emitted_s` (the delay u as in [`pass_by`]). One
-    /// loop without branches per directivity, so that the square roots and divisions run
-    /// on vector registers.
+    /// and the emission time t - u into `emitted_s` (the delay u as in [`pass_by`]).
+    ///
+    /// With X = V t + o, a = X^2 + D^2 and b = sqrt(c0^2 X^2 + (c0^2 - V^2) D^2) + V X the
+    /// delay is u = a / b, and with r = c0 u, x = X - V u:
+    /// r^2 + V x r / c0 = u ((c0^2 - V^2) u + V X) = a q / b^2, q = (c0^2 - V^2) a + V X b.
+    /// One division w = 1 / (a b q) gives u = a^2 q w, the factor g rho0 c0 / (4 pi) b^3 w
+    /// and, for the dipole, 3 (d / r)^2 = 3 d^2 / c0^2 (b^2 q w)^2. One loop without branches
+    /// per directivity, so that the square roots and the division run on vector registers.
     fn geometry(&self, offset_m: f64, times_s: &[f64], gain: &mut [f64], emitted_s: &mut [f64]) {
         let (v, c0, d2) = (self.speed_m_s, self.sound_speed_m_s, self.distance2_m2);
-        let (c2, k_g, lateral) = (c0 * c0, self.ground_factor, self.lateral_m);
-        let delay = |t: f64| {
+        let (c2v, k_g) = (c0 * c0 - v * v, self.ground_factor);
+        let dipole = 3.0 * (self.lateral_m / c0).powi(2);
+        // (a, b, q, w) of the reception time t.
+        let terms = |t: f64| {
             let big_x = v * t + offset_m;
-            let u = (big_x * big_x + d2)
-                / ((c2 * big_x * big_x + (c2 - v * v) * d2).sqrt() + v * big_x);
-            (big_x - v * u, c0 * u, u)
+            let a = big_x * big_x + d2;
+            let b = (c0 * c0 * big_x * big_x + c2v * d2).sqrt() + v * big_x;
+            let q = c2v * a + v * big_x * b;
+            (a, b, q, 1.0 / (a * b * q))
         };
         let out = gain.iter_mut().zip(emitted_s.iter_mut()).zip(times_s);
         match self.directivity {
             Directivity::Omni => {
                 for ((g, te), &t) in out {
-                    let (x, r, u) = delay(t);
-                    *g = k_g / (r * r + v * x * r / c0);
-                    *te = t - u;
+                    let (a, b, q, w) = terms(t);
+                    *g = k_g * (b * b * b * w);
+                    *te = t - a * a * q * w;
                 }
             }
             Directivity::LateralDipole => {
                 for ((g, te), &t) in out {
-                    let (x, r, u) = delay(t);
-                    *g = k_g / (r * r + v * x * r / c0) * (3.0 * (lateral / r).powi(2));
-                    *te = t - u;
+                    let (a, b, q, w) = terms(t);
+                    // 1 / u = b / a = b^2 q w.
+                    let inverse_u = b * b * q * w;
+                    *g = k_g * (b * b * b * w) * (dipole * inverse_u * inverse_u);
+                    *te = t - a * a * q * w;
                 }
             }
         }
@@ -639,8 +675,9 @@ const TIMES_PER_BLOCK: usize = 512;
 /// p_A^2(t) of each emission, Pa^2: sum over the kept sources of W_A e(t - u) times the
 /// propagation factor ([`SourcePath::geometry`]). Blocks of reception times run in parallel;
 /// within a block the sources in their order, the geometry of a source computed once for
-/// all emissions, so that every sample's sum runs over the sources in the same order
-/// whatever the threads.
+/// all emissions and where its emission times fall once per envelope layout (the envelopes
+/// of one run share their sample times), so that every sample's sum runs over the sources
+/// in the same order whatever the threads.
 fn sum_over_sources(
     sources: &KeptSources,
     unrolled: &[Option<Unrolled>],
@@ -648,6 +685,20 @@ fn sum_over_sources(
     grid: TimeGrid,
 ) -> Vec<Vec<f64>> {
     use rayon::prelude::*;
+    let mut layouts: Vec<&Unrolled> = Vec::new();
+    let layout_of: Vec<Option<usize>> = unrolled
+        .iter()
+        .map(|env| {
+            let env = env.as_ref()?;
+            Some(match layouts.iter().position(|l| l.same_layout(env)) {
+                Some(l) => l,
+                None => {
+                    layouts.push(env);
+                    layouts.len() - 1
+                }
+            })
+        })
+        .collect();
     let time_s = grid.times_s();
     let ne = unrolled.len();
     let blocks: Vec<Vec<f64>> = time_s
@@ -658,21 +709,24 @@ fn sum_over_sources(
             let mut gain = [0.0; TIMES_PER_BLOCK];
             let mut emitted = [0.0; TIMES_PER_BLOCK];
             let (gain, emitted) = (&mut gain[..len], &mut emitted[..len]);
+            let mut positions = vec![vec![(0, 0.0); len]; layouts.len()];
             for (k, &o) in sources.offsets_m.iter().enumerate() {
                 path.geometry(o, times, gain, emitted);
-                for ((acc, env), p) in out
-                    .chunks_exact_mut(len)
-                    .zip(unrolled)
-                    .zip(&sources.power_w)
-                {
+                for (layout, at) in layouts.iter().zip(&mut positions) {
+                    for (at, &te) in at.iter_mut().zip(&*emitted) {
+                        *at = layout.position(te);
+                    }
+                }
+                let cases = unrolled.iter().zip(&layout_of).zip(&sources.power_w);
+                for (acc, ((env, layout), p)) in out.chunks_exact_mut(len).zip(cases) {
                     let p = p[k];
-                    match env {
-                        None => acc.iter_mut().zip(&*gain).for_each(|(a, g)| *a += p * g),
-                        Some(env) => acc
+                    match (env, layout) {
+                        (Some(env), Some(l)) => acc
                             .iter_mut()
                             .zip(&*gain)
-                            .zip(&*emitted)
-                            .for_each(|((a, g), te)| *a += p * env.at(*te) * g),
+                            .zip(&positions[*l])
+                            .for_each(|((a, g), &(i, f))| *a += p * env.value(i, f) * g),
+                        _ => acc.iter_mut().zip(&*gain).for_each(|(a, g)| *a += p * g),
                     }
                 }
             }
