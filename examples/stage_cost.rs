@@ -17,7 +17,9 @@
 
 use anyhow::{Context, Result, anyhow, bail};
 use railimpact::run::{noise_spec, passby_params};
-use railimpact::simulation::{ContactModel, Prepared, TrackStage, WheelStage};
+use railimpact::simulation::{
+    ContactModel, Prepared, TrackStage, WheelStage, baseline_scenario,
+};
 use railimpact::{ModalCache, RunOptions, Scenario};
 use std::hint::black_box;
 use std::path::PathBuf;
@@ -40,6 +42,9 @@ fn measured_stage(
         ("hertz", Before::Prepared(p)) => {
             black_box(p.simulate(&[ContactModel::Hertz], &|_, _| {})?);
         }
+        ("nonhertz" | "nonhertz-baseline", Before::Prepared(p)) => {
+            black_box(p.simulate(&[ContactModel::NonHertz], &|_, _| {})?);
+        }
         ("noise-stage", _) => {
             black_box(railimpact::noise::NoiseStage::new(&noise_spec(scenario))?);
         }
@@ -54,7 +59,7 @@ fn measured_stage(
         }
         _ => bail!(
             "unknown stage {name:?}: expected prepare, track-basis, wheel-basis, hertz, \
-             noise-stage or passby"
+             nonhertz, nonhertz-baseline, noise-stage or passby"
         ),
     }
     Ok(())
@@ -93,7 +98,13 @@ fn main() -> Result<()> {
         None => ModalCache::FromScenario,
     };
     let before = match name.as_str() {
-        "hertz" => Before::Prepared(Box::new(Prepared::new(scenario.clone(), &cache)?)),
+        "hertz" | "nonhertz" => {
+            Before::Prepared(Box::new(Prepared::new(scenario.clone(), &cache)?))
+        }
+        "nonhertz-baseline" => Before::Prepared(Box::new(Prepared::new(
+            baseline_scenario(&scenario),
+            &cache,
+        )?)),
         "passby" => Before::Results(Box::new(hertz_run(&scenario, &cache)?)),
         _ => Before::Nothing,
     };
