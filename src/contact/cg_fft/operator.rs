@@ -4,8 +4,16 @@
 //! linear convolution. Zero-padding p to a grid of at least (2 nx - 1) × (2 ny - 1) points
 //! (rounded up to an even 5-smooth length, [`crate::fft_len`]) makes the circular convolution
 //! of the FFT equal to the linear one on the nx × ny patch: O(N log N) per product instead of
-//! O(N^2), and O(N) memory instead of a dense matrix. The 2-D transform is a real FFT along
-//! x and a complex one along y, with blocked transposes between them.
+//! O(N^2), and O(N) memory instead of a dense matrix.
+//!
+//! The 2-D transform of the real field is one complex FFT along x per pair of rows, the two
+//! real rows a and b packed as the real and imaginary parts of z = p_a + i p_b (their spectra
+//! are P_a(k) = (Z(k) + conj Z(-k)) / 2 and P_b(k) = (Z(k) - conj Z(-k)) / 2i: Brigham, The
+//! Fast Fourier Transform and its Applications, 1988, section 9.3), all pairs in one batched
+//! call, then a complex FFT along y of the kx = 0..px/2 columns. The inverse packs two rows'
+//! Hermitian spectra as Z = P_a + i P_b, whose inverse transform is p_a + i p_b. Only the
+//! nx × ny rows of the patch are transformed along x in either direction (the padding rows are
+//! zero going in and not needed coming out).
 //!
 //! The preconditioner is the inverse of Strang's circulant approximation C of A on the
 //! unpadded nx × ny grid (periodic; offsets d and n - d both take K(min(d, n - d))). Its
@@ -14,26 +22,23 @@
 
 use crate::contact::influence::InfluenceTable;
 use crate::fft_len::smooth_even_len;
-use realfft::{ComplexToReal, RealFftPlanner, RealToComplex};
 use rustfft::num_complex::Complex;
 use rustfft::{Fft, FftPlanner};
 use std::sync::Arc;
 
-/// Rows per block of the transposes between the row and column FFTs.
-const BLOCK: usize = 8;
+/// Row pairs per block of the transposes between the row and column FFTs.
+const PAIR_BLOCK: usize = 4;
 
-/// FFT planners shared by the operators of one solver: a plan for a length is made once and
+/// FFT planner shared by the operators of one solver: a plan for a length is made once and
 /// reused by every operator whose padded grid has that length.
 pub struct FftPlans {
-    real: RealFftPlanner<f64>,
     complex: FftPlanner<f64>,
 }
 
 impl FftPlans {
-    /// Empty planners.
+    /// An empty planner.
     pub fn new() -> Self {
         Self {
-            real: RealFftPlanner::new(),
             complex: FftPlanner::new(),
         }
     }
@@ -51,10 +56,12 @@ pub struct FftInfluence {
     ny: usize,
     px: usize,
     py: usize,
-    /// Number of complex coefficients of a real FFT of length px: px/2 + 1.
+    /// Number of spectral columns kx = 0..px/2 kept (the others are their conjugates).
     kx_len: usize,
-    r2c: Arc<dyn RealToComplex<f64>>,
-    c2r: Arc<dyn ComplexToReal<f64>>,
+    /// Complex FFTs of length px (along x, on packed row pairs).
+    row_fwd: Arc<dyn Fft<f64>>,
+    row_inv: Arc<dyn Fft<f64>>,
+    /// Complex FFTs of length py (along y).
     fwd: Arc<dyn Fft<f64>>,
     inv: Arc<dyn Fft<f64>>,
     /// Spectrum of the kernel, scaled by 1/(px py), layout kx * py + ky. The circulant kernel
@@ -64,10 +71,9 @@ pub struct FftInfluence {
     /// symbol on the periodic grid.
     inverse_hat: Vec<f64>,
     spec: Vec<Complex<f64>>,
-    row_real: Vec<f64>,
-    block: Vec<Complex<f64>>,
-    scratch_real: Vec<Complex<f64>>,
-    scratch_y: Vec<Complex<f64>>,
+    /// Packed row pairs, pair m = rows 2m and 2m + 1: ceil(ny / 2) rows of px.
+    pairs: Vec<Complex<f64>>,
+    scratch: Vec<Complex<f64>>,
     /// The coefficients themselves, for sparse column updates.
     table: InfluenceTable,
     /// The preconditioner's operator on the unpadded periodic grid (Strang's circulant),
@@ -105,35 +111,31 @@ impl FftInfluence {
         plans: &mut FftPlans,
     ) -> Self {
         let (nx, ny) = table.size();
-        let r2c = plans.real.plan_fft_forward(px);
-        let c2r = plans.real.plan_fft_inverse(px);
+        let row_fwd = plans.complex.plan_fft_forward(px);
+        let row_inv = plans.complex.plan_fft_inverse(px);
         let fwd = plans.complex.plan_fft_forward(py);
         let inv = plans.complex.plan_fft_inverse(py);
         let kx_len = px / 2 + 1;
-        let scratch_real =
-            vec![Complex::default(); r2c.get_scratch_len().max(c2r.get_scratch_len())];
-        let scratch_y = vec![
-            Complex::default();
-            fwd.get_inplace_scratch_len()
-                .max(inv.get_inplace_scratch_len())
-        ];
+        let scratch_len = [&row_fwd, &row_inv, &fwd, &inv]
+            .iter()
+            .map(|f| f.get_inplace_scratch_len())
+            .max()
+            .unwrap_or(0);
         let mut op = Self {
             nx,
             ny,
             px,
             py,
             kx_len,
-            r2c,
-            c2r,
+            row_fwd,
+            row_inv,
             fwd,
             inv,
             kernel_hat: Vec::new(),
             inverse_hat: Vec::new(),
             spec: vec![Complex::default(); kx_len * py],
-            row_real: vec![0.0; px],
-            block: vec![Complex::default(); BLOCK * kx_len],
-            scratch_real,
-            scratch_y,
+            pairs: vec![Complex::default(); py.div_ceil(2) * px],
+            scratch: vec![Complex::default(); scratch_len],
             table: table.clone(),
             periodic: None,
         };
@@ -204,34 +206,46 @@ impl FftInfluence {
     /// 2-D forward FFT of a row-major src_nx × src_ny array, zero-padded to px × py, into
     /// `spec` (layout kx * py + ky).
     fn forward(&mut self, src: &[f64], src_nx: usize, src_ny: usize) {
-        let (py, kl) = (self.py, self.kx_len);
-        // Rows are transformed in blocks of BLOCK and written to the column-major spectrum
-        // BLOCK values at a time (a cache-friendly transpose).
-        for iy0 in (0..src_ny).step_by(BLOCK) {
-            let rows = BLOCK.min(src_ny - iy0);
-            for b in 0..rows {
-                let iy = iy0 + b;
-                self.row_real[..src_nx].copy_from_slice(&src[iy * src_nx..(iy + 1) * src_nx]);
-                self.row_real[src_nx..].fill(0.0);
-                // Lengths match the plan by construction: the call cannot fail.
-                let _ = self.r2c.process_with_scratch(
-                    &mut self.row_real,
-                    &mut self.block[b * kl..(b + 1) * kl],
-                    &mut self.scratch_real,
-                );
+        let (px, py, kl) = (self.px, self.py, self.kx_len);
+        let n_pairs = src_ny.div_ceil(2);
+        let pairs = &mut self.pairs[..n_pairs * px];
+        for (m, z) in pairs.chunks_exact_mut(px).enumerate() {
+            let a = &src[2 * m * src_nx..(2 * m + 1) * src_nx];
+            if 2 * m + 1 < src_ny {
+                let b = &src[(2 * m + 1) * src_nx..(2 * m + 2) * src_nx];
+                for ((zi, &ai), &bi) in z.iter_mut().zip(a).zip(b) {
+                    *zi = Complex::new(ai, bi);
+                }
+            } else {
+                for (zi, &ai) in z.iter_mut().zip(a) {
+                    *zi = Complex::new(ai, 0.0);
+                }
             }
-            for kx in 0..kl {
-                let col = &mut self.spec[kx * py + iy0..kx * py + iy0 + rows];
-                for (b, c) in col.iter_mut().enumerate() {
-                    *c = self.block[b * kl + kx];
+            z[src_nx..].fill(Complex::default());
+        }
+        self.row_fwd.process_with_scratch(pairs, &mut self.scratch);
+        // Unpack P_a(k) = (Z(k) + conj Z(-k)) / 2, P_b(k) = -i (Z(k) - conj Z(-k)) / 2 into
+        // the column-major spectrum, PAIR_BLOCK pairs at a time (a cache-friendly transpose).
+        for m0 in (0..n_pairs).step_by(PAIR_BLOCK) {
+            let m1 = (m0 + PAIR_BLOCK).min(n_pairs);
+            for k in 0..kl {
+                let col = &mut self.spec[k * py..(k + 1) * py];
+                let k_neg = (px - k) % px;
+                for m in m0..m1 {
+                    let z = pairs[m * px + k];
+                    let zc = pairs[m * px + k_neg].conj();
+                    col[2 * m] = (z + zc) * 0.5;
+                    if 2 * m + 1 < src_ny {
+                        let d = (z - zc) * 0.5;
+                        col[2 * m + 1] = Complex::new(d.im, -d.re);
+                    }
                 }
             }
         }
-        for kx in 0..kl {
-            self.spec[kx * py + src_ny..(kx + 1) * py].fill(Complex::default());
+        for k in 0..kl {
+            self.spec[k * py + src_ny..(k + 1) * py].fill(Complex::default());
         }
-        self.fwd
-            .process_with_scratch(&mut self.spec, &mut self.scratch_y);
+        self.fwd.process_with_scratch(&mut self.spec, &mut self.scratch);
     }
 
     /// u = A p: the combined normal displacement in m at the element centres for element
@@ -251,7 +265,7 @@ impl FftInfluence {
     }
 
     fn convolve(&mut self, p: &[f64], u: &mut [f64], inverse: bool) {
-        let (nx, ny, py) = (self.nx, self.ny, self.py);
+        let (nx, ny, px, py, kl) = (self.nx, self.ny, self.px, self.py, self.kx_len);
         self.forward(p, nx, ny);
         let symbol = if inverse {
             &self.inverse_hat
@@ -261,30 +275,49 @@ impl FftInfluence {
         for (s, &k) in self.spec.iter_mut().zip(symbol) {
             *s *= k;
         }
-        self.inv
-            .process_with_scratch(&mut self.spec, &mut self.scratch_y);
-        let kl = self.kx_len;
-        for iy0 in (0..ny).step_by(BLOCK) {
-            let rows = BLOCK.min(ny - iy0);
-            for kx in 0..kl {
-                let col = &self.spec[kx * py + iy0..kx * py + iy0 + rows];
-                for (b, c) in col.iter().enumerate() {
-                    self.block[b * kl + kx] = *c;
+        self.inv.process_with_scratch(&mut self.spec, &mut self.scratch);
+        // Pack the rows' spectra pairwise, Z(k) = P_a(k) + i P_b(k) and
+        // Z(-k) = conj P_a(k) + i conj P_b(k): Hermitian by construction (the DC and, for an
+        // even px, Nyquist coefficients of the product of two real signals' spectra are real
+        // up to rounding, and are taken real).
+        let n_pairs = ny.div_ceil(2);
+        let pairs = &mut self.pairs[..n_pairs * px];
+        let nyquist = px.is_multiple_of(2).then_some(px / 2);
+        for m0 in (0..n_pairs).step_by(PAIR_BLOCK) {
+            let m1 = (m0 + PAIR_BLOCK).min(n_pairs);
+            for k in 0..kl {
+                let col = &self.spec[k * py..(k + 1) * py];
+                let real = k == 0 || Some(k) == nyquist;
+                for m in m0..m1 {
+                    let mut a = col[2 * m];
+                    let mut b = if 2 * m + 1 < ny {
+                        col[2 * m + 1]
+                    } else {
+                        Complex::default()
+                    };
+                    if real {
+                        a.im = 0.0;
+                        b.im = 0.0;
+                    }
+                    let z = &mut pairs[m * px..(m + 1) * px];
+                    z[k] = Complex::new(a.re - b.im, a.im + b.re);
+                    if k > 0 && px - k >= kl {
+                        z[px - k] = Complex::new(a.re + b.im, b.re - a.im);
+                    }
                 }
             }
-            for b in 0..rows {
-                let iy = iy0 + b;
-                let row = &mut self.block[b * kl..(b + 1) * kl];
-                // The product of two real signals' spectra: DC and Nyquist are real up to
-                // rounding.
-                row[0].im = 0.0;
-                if self.px.is_multiple_of(2) {
-                    row[kl - 1].im = 0.0;
+        }
+        self.row_inv.process_with_scratch(pairs, &mut self.scratch);
+        for (m, z) in pairs.chunks_exact(px).enumerate() {
+            let a = &mut u[2 * m * nx..(2 * m + 1) * nx];
+            for (ai, zi) in a.iter_mut().zip(z) {
+                *ai = zi.re;
+            }
+            if 2 * m + 1 < ny {
+                let b = &mut u[(2 * m + 1) * nx..(2 * m + 2) * nx];
+                for (bi, zi) in b.iter_mut().zip(z) {
+                    *bi = zi.im;
                 }
-                let _ =
-                    self.c2r
-                        .process_with_scratch(row, &mut self.row_real, &mut self.scratch_real);
-                u[iy * nx..(iy + 1) * nx].copy_from_slice(&self.row_real[..nx]);
             }
         }
     }
