@@ -26,9 +26,6 @@ use rustfft::num_complex::Complex;
 use rustfft::{Fft, FftPlanner};
 use std::sync::Arc;
 
-/// Row pairs per block of the transposes between the row and column FFTs.
-const PAIR_BLOCK: usize = 4;
-
 /// FFT planner shared by the operators of one solver: a plan for a length is made once and
 /// reused by every operator whose padded grid has that length.
 pub struct FftPlans {
@@ -225,27 +222,28 @@ impl FftInfluence {
         }
         self.row_fwd.process_with_scratch(pairs, &mut self.scratch);
         // Unpack P_a(k) = (Z(k) + conj Z(-k)) / 2, P_b(k) = -i (Z(k) - conj Z(-k)) / 2 into
-        // the column-major spectrum, PAIR_BLOCK pairs at a time (a cache-friendly transpose).
-        for m0 in (0..n_pairs).step_by(PAIR_BLOCK) {
-            let m1 = (m0 + PAIR_BLOCK).min(n_pairs);
-            for k in 0..kl {
-                let col = &mut self.spec[k * py..(k + 1) * py];
-                let k_neg = (px - k) % px;
-                for m in m0..m1 {
-                    let z = pairs[m * px + k];
-                    let zc = pairs[m * px + k_neg].conj();
-                    col[2 * m] = (z + zc) * 0.5;
-                    if 2 * m + 1 < src_ny {
-                        let d = (z - zc) * 0.5;
-                        col[2 * m + 1] = Complex::new(d.im, -d.re);
-                    }
+        // the column-major spectrum (k = 0..kl: Z(-k) = Z(px - k), Z(0) for k = 0).
+        for (m, z) in pairs.chunks_exact(px).enumerate() {
+            let (ra, rb) = (2 * m, (2 * m + 1 < src_ny).then_some(2 * m + 1));
+            let mirrored = std::iter::once(&z[0]).chain(z[px + 1 - kl..].iter().rev());
+            for (col, (&zk, &zn)) in self
+                .spec
+                .chunks_exact_mut(py)
+                .zip(z[..kl].iter().zip(mirrored))
+            {
+                let zc = zn.conj();
+                col[ra] = (zk + zc) * 0.5;
+                if let Some(rb) = rb {
+                    let d = (zk - zc) * 0.5;
+                    col[rb] = Complex::new(d.im, -d.re);
                 }
             }
         }
         for k in 0..kl {
             self.spec[k * py + src_ny..(k + 1) * py].fill(Complex::default());
         }
-        self.fwd.process_with_scratch(&mut self.spec, &mut self.scratch);
+        self.fwd
+            .process_with_scratch(&mut self.spec, &mut self.scratch);
     }
 
     /// u = A p: the combined normal displacement in m at the element centres for element
@@ -275,34 +273,41 @@ impl FftInfluence {
         for (s, &k) in self.spec.iter_mut().zip(symbol) {
             *s *= k;
         }
-        self.inv.process_with_scratch(&mut self.spec, &mut self.scratch);
+        self.inv
+            .process_with_scratch(&mut self.spec, &mut self.scratch);
         // Pack the rows' spectra pairwise, Z(k) = P_a(k) + i P_b(k) and
-        // Z(-k) = conj P_a(k) + i conj P_b(k): Hermitian by construction (the DC and, for an
+        // Z(-k) = conj P_a(k) + i conj P_b(k): Hermitian by construction. The DC and, for an
         // even px, Nyquist coefficients of the product of two real signals' spectra are real
-        // up to rounding, and are taken real).
+        // up to rounding, and are taken real.
+        for k in std::iter::once(0).chain(px.is_multiple_of(2).then_some(px / 2)) {
+            for c in &mut self.spec[k * py..k * py + ny] {
+                c.im = 0.0;
+            }
+        }
         let n_pairs = ny.div_ceil(2);
         let pairs = &mut self.pairs[..n_pairs * px];
-        let nyquist = px.is_multiple_of(2).then_some(px / 2);
-        for m0 in (0..n_pairs).step_by(PAIR_BLOCK) {
-            let m1 = (m0 + PAIR_BLOCK).min(n_pairs);
-            for k in 0..kl {
-                let col = &self.spec[k * py..(k + 1) * py];
-                let real = k == 0 || Some(k) == nyquist;
-                for m in m0..m1 {
-                    let mut a = col[2 * m];
-                    let mut b = if 2 * m + 1 < ny {
-                        col[2 * m + 1]
-                    } else {
-                        Complex::default()
-                    };
-                    if real {
-                        a.im = 0.0;
-                        b.im = 0.0;
+        for (m, z) in pairs.chunks_exact_mut(px).enumerate() {
+            let (ra, rb) = (2 * m, (2 * m + 1 < ny).then_some(2 * m + 1));
+            let (low, high) = z.split_at_mut(kl);
+            // k = 0..kl, then the mirrored k = 1..=px-kl into px - k.
+            let cols = self.spec.chunks_exact(py);
+            match rb {
+                Some(rb) => {
+                    for (zk, col) in low.iter_mut().zip(cols.clone()) {
+                        let (a, b) = (col[ra], col[rb]);
+                        *zk = Complex::new(a.re - b.im, a.im + b.re);
                     }
-                    let z = &mut pairs[m * px..(m + 1) * px];
-                    z[k] = Complex::new(a.re - b.im, a.im + b.re);
-                    if k > 0 && px - k >= kl {
-                        z[px - k] = Complex::new(a.re + b.im, b.re - a.im);
+                    for (zn, col) in high.iter_mut().rev().zip(cols.skip(1)) {
+                        let (a, b) = (col[ra], col[rb]);
+                        *zn = Complex::new(a.re + b.im, b.re - a.im);
+                    }
+                }
+                None => {
+                    for (zk, col) in low.iter_mut().zip(cols.clone()) {
+                        *zk = col[ra];
+                    }
+                    for (zn, col) in high.iter_mut().rev().zip(cols.skip(1)) {
+                        *zn = col[ra].conj();
                     }
                 }
             }
