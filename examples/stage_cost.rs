@@ -17,9 +17,7 @@
 
 use anyhow::{Context, Result, anyhow, bail};
 use railimpact::run::{noise_spec, passby_params};
-use railimpact::simulation::{
-    ContactModel, Prepared, TrackStage, WheelStage, baseline_scenario,
-};
+use railimpact::simulation::{ContactModel, Prepared, TrackStage, WheelStage, baseline_scenario};
 use railimpact::{ModalCache, RunOptions, Scenario};
 use std::hint::black_box;
 use std::path::PathBuf;

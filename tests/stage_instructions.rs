@@ -1,5 +1,6 @@
 //! Instruction-count regression test: each stage of a run (track basis, wheel basis, one
-//! Hertz time loop, noise stage, pass-by) on a reduced default scenario
+//! Hertz time loop, the non-Hertz time loops of the flat and of the rolling-noise baseline,
+//! noise stage, pass-by) on a reduced default scenario
 //! (tests/stage_instructions/small.toml) runs under `valgrind --tool=callgrind`, which counts
 //! the instructions executed (Ir) inside `measured_stage` of examples/stage_cost.rs, on one
 //! rayon thread: a deterministic measure of the work, unlike a wall time on a shared machine.
@@ -21,10 +22,12 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 /// The stages in the order of a run.
-const STAGES: [&str; 5] = [
+const STAGES: [&str; 7] = [
     "track-basis",
     "wheel-basis",
     "hertz",
+    "nonhertz",
+    "nonhertz-baseline",
     "noise-stage",
     "passby",
 ];

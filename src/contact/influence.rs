@@ -99,11 +99,68 @@ impl InfluenceTable {
     pub fn row(&self, dj: usize) -> &[f64] {
         &self.values_m_per_pa[dj * self.nx..(dj + 1) * self.nx]
     }
+
+    /// The displacement in m at the centre of the element at offset (di0, dj0) elements from
+    /// the first element of a patch of element pressures `p_pa` (Pa, row-major, rows of
+    /// `nx`): the direct sum u = sum_ij K(di0 - i, dj0 - j) p_ij, one element of A p. Every
+    /// offset reached, |di0 - i| and |dj0 - j|, must lie in the table.
+    pub fn displacement_at_m(&self, di0: i64, dj0: i64, nx: usize, p_pa: &[f64]) -> f64 {
+        let dot = |c: &[f64], p: &[f64]| c.iter().zip(p).map(|(c, p)| c * p).sum::<f64>();
+        let dot_rev = |c: &[f64], p: &[f64]| c.iter().rev().zip(p).map(|(c, p)| c * p).sum::<f64>();
+        let mut u = 0.0;
+        for (j, row_p) in p_pa.chunks_exact(nx).enumerate() {
+            let c = self.row((dj0 - j as i64).unsigned_abs() as usize);
+            u += if di0 < 0 {
+                // Every column to the right of the point: K(i - di0), increasing offsets.
+                let s = di0.unsigned_abs() as usize;
+                dot(&c[s..s + nx], row_p)
+            } else if di0 as usize >= nx {
+                // Every column to the left: K(di0 - i), decreasing offsets.
+                let d = di0 as usize;
+                dot_rev(&c[d + 1 - nx..=d], row_p)
+            } else {
+                let d = di0 as usize;
+                dot_rev(&c[..=d], &row_p[..=d]) + dot(&c[1..nx - d], &row_p[d + 1..])
+            };
+        }
+        u
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The direct sum at points left of, right of, above, inside and below a 5 × 3 patch
+    /// equals the sum of the tabulated coefficients term by term (1e-15 relative: the order
+    /// of summation), and the pressures of a symmetric patch give symmetric displacements.
+    #[test]
+    fn displacement_at_is_the_sum_of_the_coefficients() {
+        let table = InfluenceTable::new(12, 9, 0.5e-3, 0.4e-3, 1.15e11);
+        let (nx, ny) = (5, 3);
+        let p: Vec<f64> = (0..nx * ny)
+            .map(|k| 1e8 * (1 + (k * 7) % 5) as f64)
+            .collect();
+        for (di0, dj0) in [(-4, 1), (9, 0), (2, -3), (3, 1), (0, 5), (-1, -2), (6, 4)] {
+            let mut direct = 0.0;
+            for j in 0..ny {
+                for i in 0..nx {
+                    direct += table
+                        .coefficient(di0 as isize - i as isize, dj0 as isize - j as isize)
+                        * p[j * nx + i];
+                }
+            }
+            let u = table.displacement_at_m(di0, dj0, nx, &p);
+            assert!(
+                (u - direct).abs() <= 1e-15 * direct,
+                "({di0}, {dj0}): {u} vs {direct}"
+            );
+        }
+        let uniform = vec![1e8; nx * ny];
+        let left = table.displacement_at_m(-3, 1, nx, &uniform);
+        let right = table.displacement_at_m(nx as i64 + 2, 1, nx, &uniform);
+        assert!((left - right).abs() <= 1e-15 * left, "{left} vs {right}");
+    }
 
     /// Composite Gauss–Legendre rule (5 points per panel) on [lo, hi].
     fn gauss(lo: f64, hi: f64, panels: usize, f: &dyn Fn(f64) -> f64) -> f64 {

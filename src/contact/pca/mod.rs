@@ -25,8 +25,9 @@
 //!    that), the loaded box plus margin about 2.2 times.
 //! 4. Solve on the box. The solution is that of the region when the pressure vanishes on the
 //!    box's boundary (paper Fig. 3) and no element of the region outside the box has a gap
-//!    h + A p - delta below -tolerance x (delta - min h) (checked with one FFT product on the
-//!    region); otherwise the box grows (by max(2, extent/4) on every side, or to hold the
+//!    h + A p - delta below -tolerance x (delta - min h) (A p summed directly at the elements
+//!    of the region outside the box with h - delta below that limit, the only ones that can
+//!    qualify since A p > 0); otherwise the box grows (by max(2, extent/4) on every side, or to hold the
 //!    offending elements plus the margin) and the solve is repeated, warm. The same holds for
 //!    the region itself: if the pressure is nonzero on its boundary, or a boundary element
 //!    interpenetrates at the solved approach, the region is enlarged and the solve repeated.
@@ -662,7 +663,7 @@ impl NonHertzSolver {
             if pca != region {
                 // A solve on a box smaller than the region is exact only if its pressure
                 // vanishes on the box's boundary and no element of the region outside it
-                // has a negative gap (checked with one FFT product on the region).
+                // has a negative gap (A p summed directly where h alone allows one).
                 let wanted = if boundary_any(&pca, |k| state.pressure[k] > 0.0) {
                     Some(grow_all(&pca))
                 } else {
@@ -685,29 +686,35 @@ impl NonHertzSolver {
 
     /// The bounding box (plus the margin) of the elements of the region outside the solved
     /// box whose gap h + A p - delta is below -tolerance x (delta - min h), with the box
-    /// itself; `None` when there are none. A p on the region by one FFT product.
+    /// itself; `None` when there are none. Love's coefficients are positive, so A p > 0 and
+    /// only elements with h - delta below that limit can qualify: A p is summed directly at
+    /// those (a few dozen on the default run, against one FFT product on the whole region).
     fn outside_violations(
         &mut self,
         region: &LatticeBox,
         state: &WarmState,
     ) -> Result<Option<LatticeBox>, ContactError> {
-        let mut p = vec![0.0; region.elements()];
-        map_pressure(&state.pca, &state.pressure, region, &mut p);
-        let mut u = vec![0.0; region.elements()];
-        let op = self.operators.get((region.nx, region.ny));
-        op.apply(&p, &mut u);
         let delta = state.approach_m;
         let h_min = self.h_region.iter().copied().fold(f64::INFINITY, f64::min);
         let limit = -self.settings.tolerance * (delta - h_min).max(f64::MIN_POSITIVE);
+        let table = self.operators.full_table(region.nx, region.ny);
         let (mut lo, mut hi) = ((state.pca.i0, state.pca.j0), (state.pca.i0, state.pca.j0));
         hi.0 += state.pca.nx as i64 - 1;
         hi.1 += state.pca.ny as i64 - 1;
         let mut found = false;
-        for j in 0..region.ny {
-            for i in 0..region.nx {
-                let k = j * region.nx + i;
+        for (j, h_row) in self.h_region.chunks_exact(region.nx).enumerate() {
+            for (i, &h) in h_row.iter().enumerate() {
                 let (li, lj) = (region.i0 + i as i64, region.j0 + j as i64);
-                if self.h_region[k] + u[k] - delta < limit && !contains_point(&state.pca, li, lj) {
+                if h - delta >= limit || contains_point(&state.pca, li, lj) {
+                    continue;
+                }
+                let u = table.displacement_at_m(
+                    li - state.pca.i0,
+                    lj - state.pca.j0,
+                    state.pca.nx,
+                    &state.pressure,
+                );
+                if h + u - delta < limit {
                     found = true;
                     lo = (lo.0.min(li - MARGIN), lo.1.min(lj - MARGIN));
                     hi = (hi.0.max(li + MARGIN), hi.1.max(lj + MARGIN));

@@ -35,6 +35,11 @@ impl OperatorCache {
     /// (by a quarter more than needed, so that slowly growing patches do not rebuild it at
     /// every size).
     pub(super) fn table(&mut self, nx: usize, ny: usize) -> InfluenceTable {
+        self.full_table(nx, ny).leading(nx, ny)
+    }
+
+    /// The shared table, grown (as in [`OperatorCache::table`]) to hold at least nx × ny.
+    pub(super) fn full_table(&mut self, nx: usize, ny: usize) -> &InfluenceTable {
         let (tx, ty) = self.table.as_ref().map_or((0, 0), InfluenceTable::size);
         if nx > tx || ny > ty {
             let grow = |n: usize, t: usize| if n > t { n + n / 4 } else { t };
@@ -47,7 +52,7 @@ impl OperatorCache {
             ));
         }
         match &self.table {
-            Some(t) => t.leading(nx, ny),
+            Some(t) => t,
             None => unreachable!("the table was just built"),
         }
     }
