@@ -105,8 +105,6 @@ impl InfluenceTable {
     /// `nx`): the direct sum u = sum_ij K(di0 - i, dj0 - j) p_ij, one element of A p. Every
     /// offset reached, |di0 - i| and |dj0 - j|, must lie in the table.
     pub fn displacement_at_m(&self, di0: i64, dj0: i64, nx: usize, p_pa: &[f64]) -> f64 {
-        let dot = |c: &[f64], p: &[f64]| c.iter().zip(p).map(|(c, p)| c * p).sum::<f64>();
-        let dot_rev = |c: &[f64], p: &[f64]| c.iter().rev().zip(p).map(|(c, p)| c * p).sum::<f64>();
         let mut u = 0.0;
         for (j, row_p) in p_pa.chunks_exact(nx).enumerate() {
             let c = self.row((dj0 - j as i64).unsigned_abs() as usize);
@@ -127,13 +125,38 @@ impl InfluenceTable {
     }
 }
 
+/// sum_i c_i p_i over equal-length slices, in four interleaved partial sums (vectorised).
+fn dot(c: &[f64], p: &[f64]) -> f64 {
+    let ((cc, ct), (pc, pt)) = (c.as_chunks::<4>(), p.as_chunks::<4>());
+    let mut acc = [0.0; 4];
+    for (a, b) in cc.iter().zip(pc) {
+        for l in 0..4 {
+            acc[l] += a[l] * b[l];
+        }
+    }
+    acc.iter().sum::<f64>() + ct.iter().zip(pt).map(|(a, b)| a * b).sum::<f64>()
+}
+
+/// sum_i c_(n-1-i) p_i over equal-length slices (c reversed), as [`dot`].
+fn dot_rev(c: &[f64], p: &[f64]) -> f64 {
+    let ((ch, cc), (pc, pt)) = (c.as_rchunks::<4>(), p.as_chunks::<4>());
+    let mut acc = [0.0; 4];
+    for (a, b) in cc.iter().rev().zip(pc) {
+        for l in 0..4 {
+            acc[l] += a[3 - l] * b[l];
+        }
+    }
+    acc.iter().sum::<f64>() + ch.iter().rev().zip(pt).map(|(a, b)| a * b).sum::<f64>()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
     /// The direct sum at points left of, right of, above, inside and below a 5 × 3 patch
-    /// equals the sum of the tabulated coefficients term by term (1e-15 relative: the order
-    /// of summation), and the pressures of a symmetric patch give symmetric displacements.
+    /// equals the sum of the tabulated coefficients term by term (1e-14 relative: 15
+    /// positive terms summed in another order err by at most 15 ulp of the sum), and the
+    /// pressures of a symmetric patch give symmetric displacements.
     #[test]
     fn displacement_at_is_the_sum_of_the_coefficients() {
         let table = InfluenceTable::new(12, 9, 0.5e-3, 0.4e-3, 1.15e11);
@@ -152,14 +175,14 @@ mod tests {
             }
             let u = table.displacement_at_m(di0, dj0, nx, &p);
             assert!(
-                (u - direct).abs() <= 1e-15 * direct,
+                (u - direct).abs() <= 1e-14 * direct,
                 "({di0}, {dj0}): {u} vs {direct}"
             );
         }
         let uniform = vec![1e8; nx * ny];
         let left = table.displacement_at_m(-3, 1, nx, &uniform);
         let right = table.displacement_at_m(nx as i64 + 2, 1, nx, &uniform);
-        assert!((left - right).abs() <= 1e-15 * left, "{left} vs {right}");
+        assert!((left - right).abs() <= 1e-14 * left, "{left} vs {right}");
     }
 
     /// Composite Gauss–Legendre rule (5 points per panel) on [lo, hi].
