@@ -9,8 +9,8 @@
 //! run this first, outside the measurement), `track-basis` (assembly and cold modal basis of the track),
 //! `wheel-basis` (cold modal basis of the flexible wheel), `wheel-radiation` (the BEM
 //! radiation of the cached wheel basis's modes at the noise bands' solve frequencies),
-//! `hertz` (one Hertz time loop on
-//! the cached bases), `noise-stage` (the field track's forced response) or `passby` (the
+//! `hertz` (one Hertz time loop on the cached bases), `nonhertz` and `nonhertz-baseline`
+//! (one non-Hertz time loop of the flat, of the rolling-noise baseline), `noise-stage` (the field track's forced response) or `passby` (the
 //! pass-by of a whole run's results). Only the stage itself runs inside
 //! [`measured_stage`], on one rayon thread (`RAYON_NUM_THREADS=1` is set by the test), so
 //! that `valgrind --tool=callgrind --collect-atstart=no --toggle-collect=*measured_stage*`
@@ -19,7 +19,7 @@
 
 use anyhow::{Context, Result, anyhow, bail};
 use railimpact::run::{noise_params, noise_spec, passby_params};
-use railimpact::simulation::{ContactModel, Prepared, TrackStage, WheelStage};
+use railimpact::simulation::{ContactModel, Prepared, TrackStage, WheelStage, baseline_scenario};
 use railimpact::{ModalCache, RunOptions, Scenario};
 use std::hint::black_box;
 use std::path::PathBuf;
@@ -49,6 +49,9 @@ fn measured_stage(
         ("hertz", Before::Prepared(p)) => {
             black_box(p.simulate(&[ContactModel::Hertz], &|_, _| {})?);
         }
+        ("nonhertz" | "nonhertz-baseline", Before::Prepared(p)) => {
+            black_box(p.simulate(&[ContactModel::NonHertz], &|_, _| {})?);
+        }
         ("noise-stage", _) => {
             black_box(railimpact::noise::NoiseStage::new(&noise_spec(scenario))?);
         }
@@ -63,7 +66,7 @@ fn measured_stage(
         }
         _ => bail!(
             "unknown stage {name:?}: expected prepare, track-basis, wheel-basis, \
-             wheel-radiation, hertz, noise-stage or passby"
+             wheel-radiation, hertz, nonhertz, nonhertz-baseline, noise-stage or passby"
         ),
     }
     Ok(())
@@ -103,7 +106,13 @@ fn main() -> Result<()> {
         None => ModalCache::FromScenario,
     };
     let before = match name.as_str() {
-        "hertz" => Before::Prepared(Box::new(Prepared::new(scenario.clone(), &cache)?)),
+        "hertz" | "nonhertz" => {
+            Before::Prepared(Box::new(Prepared::new(scenario.clone(), &cache)?))
+        }
+        "nonhertz-baseline" => Before::Prepared(Box::new(Prepared::new(
+            baseline_scenario(&scenario),
+            &cache,
+        )?)),
         "wheel-radiation" => Before::Wheel(Box::new(
             WheelStage::new(&scenario, &cache)?
                 .ok_or_else(|| anyhow!("the scenario's wheel is rigid: no radiation"))?,
