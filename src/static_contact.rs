@@ -106,8 +106,8 @@ fn contact_err(context: &str) -> impl FnOnce(ContactError) -> StaticContactError
 }
 
 /// The static contact of `scenario` for `request`: the request checked
-/// ([`check_request`]), the wheel turned and its first touch found, then the Hertz points
-/// ([`hertz_curve`]) and the non-Hertz solves ([`nonhertz_curve`]); the pressure field is the
+/// (`check_request`), the wheel turned and its first touch found, then the Hertz points
+/// (`hertz_curve`) and the non-Hertz solves (`nonhertz_curve`); the pressure field is the
 /// non-Hertz one at the largest approach when it ran, else the Hertz ellipse's.
 pub fn static_contact(
     scenario: &Scenario,

@@ -403,7 +403,7 @@ impl RadiationSolver {
     }
 
     /// Solve every load at `frequency_hz`: one mesh and one assembly for all harmonics
-    /// ([`Self::assemble`]), one QR factorisation per load ([`Self::radiate`]).
+    /// (`Self::assemble`), one QR factorisation per load (`Self::radiate`).
     pub fn solve(&self, frequency_hz: f64, loads: &[HarmonicLoad]) -> Result<Radiation, BemError> {
         if !(frequency_hz.is_finite() && frequency_hz > 0.0) {
             return Err(BemError::InvalidFrequency { frequency_hz });

@@ -137,11 +137,11 @@ fn interpolation(fs: &[f64], f: f64) -> [(usize, f64); 2] {
 /// centre at `wheel_position_m` per sample and running radius `radius_m`. `modes` must have
 /// been built from `basis.modes()` in order, and `radiation` from `basis`.
 ///
-/// In steps: the inputs checked and the FFT length chosen ([`check_inputs`]), the fixed-frame
-/// coordinates ([`fixed_frame_coordinates`]), the emission in time
-/// ([`emission_a_weighted_w`]), the spectra of the coordinates up to the highest band
-/// ([`OrderSpectra::new`]), then the quadratic forms summed over each band's bins
-/// ([`BandPowers::accumulate`]).
+/// In steps: the inputs checked and the FFT length chosen (`check_inputs`), the fixed-frame
+/// coordinates (`fixed_frame_coordinates`), the emission in time
+/// (`emission_a_weighted_w`), the spectra of the coordinates up to the highest band
+/// (`OrderSpectra::new`), then the quadratic forms summed over each band's bins
+/// (`BandPowers::accumulate`).
 #[allow(clippy::too_many_arguments)]
 pub fn wheel_band_power(
     basis: &WheelModalBasis,

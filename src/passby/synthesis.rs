@@ -454,10 +454,10 @@ pub fn pass_by(
 /// evaluated at the emission geometry: d = `geometry.distance_m` across the track, r = c0 u),
 /// and the number of sources kept.
 ///
-/// In steps: the inputs checked ([`check_inputs`]), the sources that matter kept with their
-/// A-weighted powers ([`KeptSources::select`]), each envelope laid out over the emission
-/// times ([`envelopes_over_emission`]), then the sum over sources of each reception time
-/// ([`sum_over_sources`]).
+/// In steps: the inputs checked (`check_inputs`), the sources that matter kept with their
+/// A-weighted powers (`KeptSources::select`), each envelope laid out over the emission
+/// times (`envelopes_over_emission`), then the sum over sources of each reception time
+/// (`sum_over_sources`).
 pub fn a_weighted_p2(
     offsets_m: &[f64],
     emissions: &[Emission],

@@ -305,8 +305,8 @@ impl Sweep {
     }
 
     /// Expand and validate sweep text; `path` names it and anchors the base scenario's path.
-    /// The steps: the base scenario ([`base_scenario`]), the models ([`models_of`]), each
-    /// axis checked against the base ([`axis_of`]), the case count ([`check_grid_size`]),
+    /// The steps: the base scenario (`base_scenario`), the models (`models_of`), each
+    /// axis checked against the base (`axis_of`), the case count (`check_grid_size`),
     /// then every case's scenario built and validated.
     pub fn from_toml_str(text: &str, path: &Path) -> Result<Self, SweepError> {
         let file: SweepFile = toml::from_str(text).map_err(|e| SweepError::Parse {

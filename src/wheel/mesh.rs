@@ -226,9 +226,9 @@ fn boundary_edges(
 
 impl WheelMesh {
     /// Mesh `section` with element size `h_m` (see the module documentation): the refined
-    /// triangulation ([`refined_triangulation`]), its triangles on numbered corner nodes
-    /// ([`corner_triangles`]), the midside nodes ([`add_midside_nodes`]) and the boundary
-    /// edges in order along the polygon ([`boundary_edges`]).
+    /// triangulation (`refined_triangulation`), its triangles on numbered corner nodes
+    /// (`corner_triangles`), the midside nodes (`add_midside_nodes`) and the boundary
+    /// edges in order along the polygon (`boundary_edges`).
     pub fn new(section: &WheelSection, h_m: f64) -> Result<Self, WheelError> {
         let (cdt, excluded) = refined_triangulation(section, h_m)?;
         let CornerMesh {
