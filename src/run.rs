@@ -24,7 +24,7 @@ use crate::kinematics::RunLayout;
 use crate::noise::equivalent_roughness::{
     ContactReceptances, RoughnessBands, rigid_wheel_receptance, roughness_bands,
 };
-use crate::noise::wheel_power::{wheel_band_power, wheel_radiation};
+use crate::noise::wheel_power::{WheelPowerInputs, wheel_band_power, wheel_radiation};
 use crate::noise::{MIN_FIELD_END_DROP_DB, NoiseError, NoiseParams, NoiseResults, NoiseStage};
 use crate::passby::track::{EmissionWindow, PassByCase};
 use crate::passby::{PassByError, PassByParams, PassByResults, track_pass_by};
@@ -863,16 +863,16 @@ impl<'a> Analysis<'a> {
                         .iter()
                         .map(|q| q[range.clone()].to_vec())
                         .collect();
-                    noise.wheel = Some(wheel_band_power(
-                        w.basis(),
-                        rad,
-                        w.modes(),
-                        &velocity,
-                        x,
-                        self.prepared.scenario().vehicle.wheel_radius_m,
-                        rate,
-                        &noise.bands,
-                    )?);
+                    noise.wheel = Some(wheel_band_power(&WheelPowerInputs {
+                        basis: w.basis(),
+                        radiation: rad,
+                        modes: w.modes(),
+                        velocity: &velocity,
+                        wheel_position_m: x,
+                        radius_m: self.prepared.scenario().vehicle.wheel_radius_m,
+                        sample_rate_hz: rate,
+                        bands: &noise.bands,
+                    })?);
                 }
                 (
                     Some(noise),

@@ -6,7 +6,7 @@ use railimpact::Scenario;
 use railimpact::bem::{Air, BemOptions, HarmonicLoad, NormalVelocity, RadiationSolver};
 use railimpact::disk_cache::CacheStatus;
 use railimpact::interaction::WheelModes;
-use railimpact::noise::wheel_power::wheel_band_power;
+use railimpact::noise::wheel_power::{WheelPowerInputs, wheel_band_power};
 use railimpact::signal::bands::bands_between;
 use railimpact::wheel::radiation::{WheelRadiation, wheel_generator};
 use railimpact::wheel::{ModeFamily, WheelModalBasis, WheelSpec};
@@ -174,7 +174,17 @@ fn band_power_of_harmonic_modal_velocities_matches_a_direct_solve() {
         let mut v = vec![vec![0.0; n]; modes.n_states()];
         fill(&mut v, f0);
         let x: Vec<f64> = (0..n).map(|i| speed_m_s * i as f64 / rate).collect();
-        wheel_band_power(&b, &r, &modes, &v, &x, radius, rate, &bands).unwrap()
+        wheel_band_power(&WheelPowerInputs {
+            basis: &b,
+            radiation: &r,
+            modes: &modes,
+            velocity: &v,
+            wheel_position_m: &x,
+            radius_m: radius,
+            sample_rate_hz: rate,
+            bands: &bands,
+        })
+        .unwrap()
     };
     let a = [
         (j_ax, c64::new(amp_ax, 0.0)),
@@ -201,7 +211,17 @@ fn band_power_of_harmonic_modal_velocities_matches_a_direct_solve() {
         let mut v = vec![vec![0.0; n]; modes.n_states()];
         fill(&mut v, 1000.0);
         let x: Vec<f64> = (0..n).map(|i| speed * i as f64 / rate).collect();
-        wheel_band_power(&b, r, &modes, &v, &x, radius, rate, &bands).unwrap()
+        wheel_band_power(&WheelPowerInputs {
+            basis: &b,
+            radiation: r,
+            modes: &modes,
+            velocity: &v,
+            wheel_position_m: &x,
+            radius_m: radius,
+            sample_rate_hz: rate,
+            bands: &bands,
+        })
+        .unwrap()
     };
     let direct = 0.5 * (direct_power(&b, 2, &a, 990.0) + direct_power(&b, 2, &a, 1010.0));
     let e_turn = db(p.total_power_w()[0] / direct);

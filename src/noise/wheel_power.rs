@@ -132,38 +132,46 @@ fn interpolation(fs: &[f64], f: f64) -> [(usize, f64); 2] {
     }
 }
 
-/// The band powers of the wheel (module documentation) from the modal velocities `velocity`
-/// (one series per state of `modes`, sqrt(kg) m/s) sampled at `sample_rate_hz`, the wheel
-/// centre at `wheel_position_m` per sample and running radius `radius_m`. `modes` must have
-/// been built from `basis.modes()` in order, and `radiation` from `basis`.
+/// What the wheel's band powers are computed from: the modal velocities of one run and the
+/// wheel's modal basis and radiation ([`wheel_band_power`]).
+#[derive(Debug, Clone, Copy)]
+pub struct WheelPowerInputs<'a> {
+    /// The wheel's modal basis.
+    pub basis: &'a WheelModalBasis,
+    /// The radiation of `basis`'s modes.
+    pub radiation: &'a WheelRadiation,
+    /// The time loop's wheel states, built from `basis.modes()` in order.
+    pub modes: &'a WheelModes,
+    /// One velocity series per state of `modes`, sqrt(kg) m/s.
+    pub velocity: &'a [Vec<f64>],
+    /// The wheel centre per sample, m.
+    pub wheel_position_m: &'a [f64],
+    /// Running radius, m.
+    pub radius_m: f64,
+    /// Sample rate of the series, Hz.
+    pub sample_rate_hz: f64,
+    /// The bands of the result.
+    pub bands: &'a [ThirdOctaveBand],
+}
+
+/// The band powers of the wheel (module documentation) from `inputs`.
 ///
-/// In steps: the inputs checked and the FFT length chosen (`check_inputs`), the fixed-frame
-/// coordinates (`fixed_frame_coordinates`), the emission in time
+/// In steps: the inputs checked and the FFT length chosen ([`WheelPowerInputs::check`]), the
+/// fixed-frame coordinates (`fixed_frame_coordinates`), the emission in time
 /// (`emission_a_weighted_w`), the spectra of the coordinates up to the highest band
 /// (`OrderSpectra::new`), then the quadratic forms summed over each band's bins
 /// (`BandPowers::accumulate`).
-#[allow(clippy::too_many_arguments)]
-pub fn wheel_band_power(
-    basis: &WheelModalBasis,
-    radiation: &WheelRadiation,
-    modes: &WheelModes,
-    velocity: &[Vec<f64>],
-    wheel_position_m: &[f64],
-    radius_m: f64,
-    sample_rate_hz: f64,
-    bands: &[ThirdOctaveBand],
-) -> Result<WheelPower, NoiseError> {
-    let m = check_inputs(
+pub fn wheel_band_power(inputs: &WheelPowerInputs<'_>) -> Result<WheelPower, NoiseError> {
+    let m = inputs.check()?;
+    let WheelPowerInputs {
         basis,
         radiation,
-        modes,
-        velocity,
         wheel_position_m,
-        radius_m,
         sample_rate_hz,
         bands,
-    )?;
-    let fixed = fixed_frame_coordinates(basis, modes, velocity, wheel_position_m, radius_m)?;
+        ..
+    } = *inputs;
+    let fixed = fixed_frame_coordinates(inputs)?;
     let emission = emission_a_weighted_w(basis, radiation, &fixed, wheel_position_m.len());
     let grid = BinGrid {
         df_hz: sample_rate_hz / m as f64,
@@ -224,93 +232,95 @@ pub fn wheel_band_power(
     })
 }
 
-/// The checks of [`wheel_band_power`]'s inputs; returns the FFT length M (at least
-/// [`MIN_BINS_PER_BAND`] bins in the lowest band, at least the window).
-#[allow(clippy::too_many_arguments)]
-fn check_inputs(
-    basis: &WheelModalBasis,
-    radiation: &WheelRadiation,
-    modes: &WheelModes,
-    velocity: &[Vec<f64>],
-    wheel_position_m: &[f64],
-    radius_m: f64,
-    sample_rate_hz: f64,
-    bands: &[ThirdOctaveBand],
-) -> Result<usize, NoiseError> {
-    let invalid = |what: &str, value: String, expected: &str| {
-        Err(NoiseError::Invalid(InvalidValue::new(
-            format!("wheel sound power: {what}"),
-            value,
-            expected,
-        )))
-    };
-    let bm = basis.modes();
-    if modes.modes().len() != bm.len()
-        || radiation.mode_count() != bm.len()
-        || modes
-            .modes()
-            .iter()
-            .zip(bm)
-            .any(|(a, b)| a.nodal_diameters as usize != b.nodal_diameters)
-    {
-        return invalid(
-            "mode counts of the loop, the radiation and the modal basis",
-            format!(
-                "{}, {}, {}",
-                modes.modes().len(),
-                radiation.mode_count(),
-                bm.len()
-            ),
-            "the same modes in all three",
-        );
+impl WheelPowerInputs<'_> {
+    /// The checks of [`wheel_band_power`]'s inputs; returns the FFT length M (at least
+    /// [`MIN_BINS_PER_BAND`] bins in the lowest band, at least the window).
+    pub fn check(&self) -> Result<usize, NoiseError> {
+        let WheelPowerInputs {
+            basis,
+            radiation,
+            modes,
+            velocity,
+            wheel_position_m,
+            radius_m,
+            sample_rate_hz,
+            bands,
+        } = *self;
+        let invalid = |what: &str, value: String, expected: &str| {
+            Err(NoiseError::Invalid(InvalidValue::new(
+                format!("wheel sound power: {what}"),
+                value,
+                expected,
+            )))
+        };
+        let bm = basis.modes();
+        if modes.modes().len() != bm.len()
+            || radiation.mode_count() != bm.len()
+            || modes
+                .modes()
+                .iter()
+                .zip(bm)
+                .any(|(a, b)| a.nodal_diameters as usize != b.nodal_diameters)
+        {
+            return invalid(
+                "mode counts of the loop, the radiation and the modal basis",
+                format!(
+                    "{}, {}, {}",
+                    modes.modes().len(),
+                    radiation.mode_count(),
+                    bm.len()
+                ),
+                "the same modes in all three",
+            );
+        }
+        let n = wheel_position_m.len();
+        if velocity.len() != modes.n_states() || velocity.iter().any(|v| v.len() != n) {
+            return invalid(
+                "modal velocity series",
+                format!("{} for {} states", velocity.len(), modes.n_states()),
+                &format!("one per state of {n} samples each"),
+            );
+        }
+        if n < 2 || !(sample_rate_hz.is_finite() && sample_rate_hz > 0.0) {
+            return invalid(
+                "samples and sample rate",
+                format!("{n} at {sample_rate_hz} Hz"),
+                "at least 2 samples at a finite rate > 0",
+            );
+        }
+        if !(radius_m.is_finite() && radius_m > 0.0) {
+            return invalid(
+                "wheel radius, m",
+                radius_m.to_string(),
+                "a finite radius > 0",
+            );
+        }
+        if let Some(k) = velocity.iter().flatten().position(|v| !v.is_finite()) {
+            return invalid(
+                &format!("modal velocity sample {k}"),
+                "non-finite".into(),
+                "finite values",
+            );
+        }
+        let lowest = bands.first().ok_or_else(|| {
+            NoiseError::Invalid(InvalidValue::new(
+                "wheel sound power: bands",
+                "none",
+                "at least one",
+            ))
+        })?;
+        let wanted = (sample_rate_hz / (lowest.bandwidth_hz() / MIN_BINS_PER_BAND)).ceil() as usize;
+        if let Some(top) = bands.last()
+            && top.upper_edge_hz() > sample_rate_hz / 2.0
+        {
+            return invalid(
+                "highest band, Hz",
+                top.nominal_centre_hz().to_string(),
+                "below the Nyquist frequency of the time step",
+            );
+        }
+        Ok(smooth_even_len(n.max(wanted)))
     }
-    let n = wheel_position_m.len();
-    if velocity.len() != modes.n_states() || velocity.iter().any(|v| v.len() != n) {
-        return invalid(
-            "modal velocity series",
-            format!("{} for {} states", velocity.len(), modes.n_states()),
-            &format!("one per state of {n} samples each"),
-        );
-    }
-    if n < 2 || !(sample_rate_hz.is_finite() && sample_rate_hz > 0.0) {
-        return invalid(
-            "samples and sample rate",
-            format!("{n} at {sample_rate_hz} Hz"),
-            "at least 2 samples at a finite rate > 0",
-        );
-    }
-    if !(radius_m.is_finite() && radius_m > 0.0) {
-        return invalid(
-            "wheel radius, m",
-            radius_m.to_string(),
-            "a finite radius > 0",
-        );
-    }
-    if let Some(k) = velocity.iter().flatten().position(|v| !v.is_finite()) {
-        return invalid(
-            &format!("modal velocity sample {k}"),
-            "non-finite".into(),
-            "finite values",
-        );
-    }
-    let lowest = bands.first().ok_or_else(|| {
-        NoiseError::Invalid(InvalidValue::new(
-            "wheel sound power: bands",
-            "none",
-            "at least one",
-        ))
-    })?;
-    let wanted = (sample_rate_hz / (lowest.bandwidth_hz() / MIN_BINS_PER_BAND)).ceil() as usize;
-    if let Some(top) = bands.last()
-        && top.upper_edge_hz() > sample_rate_hz / 2.0
-    {
-        return invalid(
-            "highest band, Hz",
-            top.nominal_centre_hz().to_string(),
-            "below the Nyquist frequency of the time step",
-        );
-    }
-    Ok(smooth_even_len(n.max(wanted)))
 }
 
 /// The fixed-frame coordinates per basis mode, [cos, sin] series (sin `None` for n = 0):
@@ -318,12 +328,16 @@ fn check_inputs(
 /// alpha = (x - x(0)) / R (module documentation). cos and sin of n alpha are computed once
 /// per order present.
 fn fixed_frame_coordinates(
-    basis: &WheelModalBasis,
-    modes: &WheelModes,
-    velocity: &[Vec<f64>],
-    wheel_position_m: &[f64],
-    radius_m: f64,
+    inputs: &WheelPowerInputs<'_>,
 ) -> Result<Vec<[Option<Vec<f64>>; 2]>, NoiseError> {
+    let WheelPowerInputs {
+        basis,
+        modes,
+        velocity,
+        wheel_position_m,
+        radius_m,
+        ..
+    } = *inputs;
     let invalid = |k: usize, value: &str| {
         Err(NoiseError::Invalid(InvalidValue::new(
             format!("wheel sound power: wheel state {k}"),

@@ -427,15 +427,13 @@ pub fn pass_by(
     geometry: &PassByGeometry,
     grid: TimeGrid,
 ) -> Result<PassBy, PassByError> {
-    let (p2, sources_used) = a_weighted_p2(
+    let sources = PassBySources {
         offsets_m,
         emissions,
         band_centres_hz,
         speed_m_s,
-        geometry,
-        Directivity::Omni,
-        grid,
-    )?;
+    };
+    let (p2, sources_used) = a_weighted_p2(&sources, geometry, Directivity::Omni, grid)?;
     let time_s = grid.times_s();
     Ok(PassBy {
         grid,
@@ -449,32 +447,42 @@ pub fn pass_by(
     })
 }
 
-/// The A-weighted mean-square pressure p_A^2(t) in Pa^2 of each emission at the times of
-/// `grid` ([`pass_by`], which this computes, with every source of the given `directivity`
-/// evaluated at the emission geometry: d = `geometry.distance_m` across the track, r = c0 u),
-/// and the number of sources kept.
+/// The sources of a pass-by: where they sit relative to the wheel, what each emission gives
+/// them per band, and the speed they pass at ([`a_weighted_p2`]).
+#[derive(Debug, Clone, Copy)]
+pub struct PassBySources<'a> {
+    /// Offsets from the wheel along the track, m (one per source).
+    pub offsets_m: &'a [f64],
+    /// The emissions: band powers per source ([`Emission::band_power_w`]) and envelopes.
+    pub emissions: &'a [Emission],
+    /// Exact band centres of the band powers, Hz (for the A-weighting).
+    pub band_centres_hz: &'a [f64],
+    /// V, m/s.
+    pub speed_m_s: f64,
+}
+
+/// The A-weighted mean-square pressure p_A^2(t) in Pa^2 of each emission of `sources` at the
+/// times of `grid` ([`pass_by`], which this computes, with every source of the given
+/// `directivity` evaluated at the emission geometry: d = `geometry.distance_m` across the
+/// track, r = c0 u), and the number of sources kept.
 ///
-/// In steps: the inputs checked (`check_inputs`), the sources that matter kept with their
-/// A-weighted powers (`KeptSources::select`), each envelope laid out over the emission
-/// times (`envelopes_over_emission`), then the sum over sources of each reception time
-/// (`sum_over_sources`).
+/// In steps: the inputs checked ([`PassBySources::check`]), the sources that matter kept
+/// with their A-weighted powers (`KeptSources::select`), each envelope laid out over the
+/// emission times (`envelopes_over_emission`), then the sum over sources of each reception
+/// time (`sum_over_sources`).
 pub fn a_weighted_p2(
-    offsets_m: &[f64],
-    emissions: &[Emission],
-    band_centres_hz: &[f64],
-    speed_m_s: f64,
+    sources: &PassBySources<'_>,
     geometry: &PassByGeometry,
     directivity: Directivity,
     grid: TimeGrid,
 ) -> Result<(Vec<Vec<f64>>, usize), PassByError> {
-    let rho_c = check_inputs(
+    let rho_c = sources.check(geometry, grid)?;
+    let PassBySources {
         offsets_m,
         emissions,
         band_centres_hz,
         speed_m_s,
-        geometry,
-        grid,
-    )?;
+    } = *sources;
     let sources = KeptSources::select(offsets_m, emissions, band_centres_hz);
     let path = SourcePath {
         speed_m_s,
@@ -489,56 +497,58 @@ pub fn a_weighted_p2(
     Ok((p2, sources.offsets_m.len()))
 }
 
-/// The checks of [`a_weighted_p2`]'s inputs; returns rho0 c0 of the air, Pa s/m.
-fn check_inputs(
-    offsets_m: &[f64],
-    emissions: &[Emission],
-    band_centres_hz: &[f64],
-    speed_m_s: f64,
-    geometry: &PassByGeometry,
-    grid: TimeGrid,
-) -> Result<f64, PassByError> {
-    positive("speed (m/s)", speed_m_s)?;
-    positive("receiver distance (m)", geometry.distance_m)?;
-    positive("time step (s)", grid.step_s)?;
-    if !(geometry.height_m.is_finite() && grid.start_s.is_finite() && grid.samples > 0) {
-        return Err(PassByError::invalid(
-            "pass-by grid",
-            format!("start {} s, {} samples", grid.start_s, grid.samples),
-            "a finite start, at least one sample and a finite receiver height",
-        ));
-    }
-    let rho_c = geometry.medium.impedance_pa_s_m()?;
-    let c0 = geometry.medium.sound_speed_m_s;
-    if speed_m_s >= c0 {
-        return Err(PassByError::invalid(
-            "speed (m/s)",
+impl PassBySources<'_> {
+    /// The checks of [`a_weighted_p2`]'s inputs (with the receiver `geometry` and `grid`);
+    /// returns rho0 c0 of the air, Pa s/m.
+    pub fn check(&self, geometry: &PassByGeometry, grid: TimeGrid) -> Result<f64, PassByError> {
+        let PassBySources {
+            offsets_m,
+            emissions,
+            band_centres_hz,
             speed_m_s,
-            format!("below the speed of sound {c0} m/s"),
-        ));
-    }
-    for e in emissions {
-        if e.band_power_w.len() != offsets_m.len()
-            || e.band_power_w
-                .iter()
-                .any(|w| w.len() != band_centres_hz.len())
-            || e.band_power_w
-                .iter()
-                .flatten()
-                .any(|w| !(w.is_finite() && *w >= 0.0))
-        {
+        } = *self;
+        positive("speed (m/s)", speed_m_s)?;
+        positive("receiver distance (m)", geometry.distance_m)?;
+        positive("time step (s)", grid.step_s)?;
+        if !(geometry.height_m.is_finite() && grid.start_s.is_finite() && grid.samples > 0) {
             return Err(PassByError::invalid(
-                "band powers of an emission",
-                format!("{} sources", e.band_power_w.len()),
-                format!(
-                    "finite powers >= 0 for each of the {} sources and {} bands",
-                    offsets_m.len(),
-                    band_centres_hz.len()
-                ),
+                "pass-by grid",
+                format!("start {} s, {} samples", grid.start_s, grid.samples),
+                "a finite start, at least one sample and a finite receiver height",
             ));
         }
+        let rho_c = geometry.medium.impedance_pa_s_m()?;
+        let c0 = geometry.medium.sound_speed_m_s;
+        if speed_m_s >= c0 {
+            return Err(PassByError::invalid(
+                "speed (m/s)",
+                speed_m_s,
+                format!("below the speed of sound {c0} m/s"),
+            ));
+        }
+        for e in emissions {
+            if e.band_power_w.len() != offsets_m.len()
+                || e.band_power_w
+                    .iter()
+                    .any(|w| w.len() != band_centres_hz.len())
+                || e.band_power_w
+                    .iter()
+                    .flatten()
+                    .any(|w| !(w.is_finite() && *w >= 0.0))
+            {
+                return Err(PassByError::invalid(
+                    "band powers of an emission",
+                    format!("{} sources", e.band_power_w.len()),
+                    format!(
+                        "finite powers >= 0 for each of the {} sources and {} bands",
+                        offsets_m.len(),
+                        band_centres_hz.len()
+                    ),
+                ));
+            }
+        }
+        Ok(rho_c)
     }
-    Ok(rho_c)
 }
 
 /// The sources that matter in some emission ([`DROPPED_POWER_FRACTION`]), in their given
@@ -994,7 +1004,13 @@ mod tests {
                 (true, Directivity::LateralDipole),
             ] {
                 let grid = grid(-t_end, t_end, 1e-3);
-                let (p2, _) = a_weighted_p2(&[0.0], &e, &[1000.0], v, &g, dir, grid).unwrap();
+                let src = PassBySources {
+                    offsets_m: &[0.0],
+                    emissions: &e,
+                    band_centres_hz: &[1000.0],
+                    speed_m_s: v,
+                };
+                let (p2, _) = a_weighted_p2(&src, &g, dir, grid).unwrap();
                 let mut worst: f64 = 0.0;
                 for (t, p) in grid.times_s().iter().zip(&p2[0]) {
                     let exact = retarded_p2(w, v, &g, dipole, *t);
@@ -1033,16 +1049,13 @@ mod tests {
         let worst_db = |v: f64| -> f64 {
             let t_end = 2.0 * big_d / v;
             let grid = grid(-t_end, t_end, t_end / 2000.0);
-            let (p2, _) = a_weighted_p2(
-                &[0.0],
-                &e,
-                &[1000.0],
-                v,
-                &g,
-                Directivity::LateralDipole,
-                grid,
-            )
-            .unwrap();
+            let src = PassBySources {
+                offsets_m: &[0.0],
+                emissions: &e,
+                band_centres_hz: &[1000.0],
+                speed_m_s: v,
+            };
+            let (p2, _) = a_weighted_p2(&src, &g, Directivity::LateralDipole, grid).unwrap();
             grid.times_s()
                 .iter()
                 .zip(&p2[0])

@@ -35,7 +35,7 @@
 //! dropped first ([`super::synthesis::DROPPED_POWER_FRACTION`]).
 
 use super::synthesis::{Directivity, Emission, EmissionEnvelope, PassBy, PassByGeometry};
-use super::synthesis::{PassByLevels, TimeGrid, a_weighted_p2};
+use super::synthesis::{PassByLevels, PassBySources, TimeGrid, a_weighted_p2};
 use super::{PassByError, positive};
 use crate::noise::NoiseResults;
 
@@ -546,15 +546,13 @@ impl Synthesis<'_> {
         } else {
             emissions
         };
-        a_weighted_p2(
-            offsets,
+        let sources = PassBySources {
+            offsets_m: offsets,
             emissions,
-            self.centres_hz,
-            self.speed_m_s,
-            geometry,
-            directivity,
-            self.grid,
-        )
+            band_centres_hz: self.centres_hz,
+            speed_m_s: self.speed_m_s,
+        };
+        a_weighted_p2(&sources, geometry, directivity, self.grid)
     }
 }
 
