@@ -1,7 +1,8 @@
 //! Atomic output: whole files and whole output sets, or nothing.
 //!
-//! - A file is written to a hidden temporary sibling (`.NAME.PID.tmp`) and renamed over its
-//!   name when complete ([`write_atomic`], [`produce_atomic`]).
+//! - A file is written to a hidden temporary sibling (`.NAME.PID-N.tmp`, N counting the
+//!   process's temporaries, so that two threads writing the same file never share one) and
+//!   renamed over its name when complete ([`write_atomic`], [`produce_atomic`]).
 //! - A command's output set is written into a hidden staging directory inside the output
 //!   directory (`DIR/.staging-PID`, [`OutputSet::begin`]) and committed at the end
 //!   ([`OutputSet::commit`]): the completion mark of the previous set (e.g. `summary.json`) is
@@ -17,6 +18,7 @@
 use anyhow::{Context, Result, bail};
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Mutex, MutexGuard};
 
 /// Temporaries and staging directories to remove on an interrupt; `interrupted` is set by
@@ -224,13 +226,19 @@ impl Drop for OutputSet {
     }
 }
 
-/// The temporary sibling of `path` used while it is being written.
+/// Temporaries created by this process so far (their names' N).
+static TEMPORARIES: AtomicU64 = AtomicU64::new(0);
+
+/// The temporary sibling of `path` used while it is being written: unique per process and
+/// call, so that concurrent writers of one file (two threads storing the same cache entry)
+/// each rename a complete file of their own.
 fn temporary_path(path: &Path) -> PathBuf {
     let name = path
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
-    path.with_file_name(format!(".{name}.{}.tmp", std::process::id()))
+    let n = TEMPORARIES.fetch_add(1, Ordering::Relaxed);
+    path.with_file_name(format!(".{name}.{}-{n}.tmp", std::process::id()))
 }
 
 /// Write a file atomically: `write` fills a buffered writer on a temporary path, which is
@@ -320,6 +328,36 @@ mod tests {
         assert!(err.is_err());
         assert!(!path.exists());
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+    }
+
+    #[test]
+    fn concurrent_writers_of_one_file_each_rename_a_whole_file() {
+        // Two threads store the same file 200 times each, with different contents of 256 kB
+        // (several write calls): every call must succeed (a shared temporary name lets one
+        // thread rename the other's half-written file, or find its own gone), the file must
+        // always be one writer's complete content, and no temporary may be left.
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("cache.bin");
+        let contents = [vec![b'a'; 1 << 18], vec![b'b'; 1 << 18]];
+        std::thread::scope(|scope| {
+            for c in &contents {
+                let (path, contents) = (&path, &contents);
+                scope.spawn(move || {
+                    for _ in 0..200 {
+                        write_atomic(path, |out| {
+                            for chunk in c.chunks(1 << 12) {
+                                out.write_all(chunk)?;
+                            }
+                            Ok(())
+                        })
+                        .unwrap();
+                        let now = std::fs::read(path).unwrap();
+                        assert!(contents.contains(&now), "a mixed or partial file");
+                    }
+                });
+            }
+        });
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
     }
 
     #[test]
