@@ -170,13 +170,13 @@ fn band_power_of_harmonic_modal_velocities_matches_a_direct_solve() {
             }
         }
     };
-    let run = |f0: f64, speed_m_s: f64| {
+    let run = |r: &WheelRadiation, f0: f64, speed_m_s: f64| {
         let mut v = vec![vec![0.0; n]; modes.n_states()];
         fill(&mut v, f0);
         let x: Vec<f64> = (0..n).map(|i| speed_m_s * i as f64 / rate).collect();
         wheel_band_power(&WheelPowerInputs {
             basis: &b,
-            radiation: &r,
+            radiation: r,
             modes: &modes,
             velocity: &v,
             wheel_position_m: &x,
@@ -191,7 +191,7 @@ fn band_power_of_harmonic_modal_velocities_matches_a_direct_solve() {
         (j_rad, c64::from_polar(amp_rad, phase)),
     ];
     // At a radiation frequency, not turning: exact up to rounding.
-    let p = run(1000.0, 0.0);
+    let p = run(&r, 1000.0, 0.0);
     let direct = direct_power(&b, 2, &a, 1000.0);
     let total: f64 = p.total_power_w()[0];
     println!(
@@ -206,30 +206,14 @@ fn band_power_of_harmonic_modal_velocities_matches_a_direct_solve() {
     let speed = 10.0 * 2.0 * PI * radius / 2.0;
     let r_turn =
         WheelRadiation::compute(&b, air(), BemOptions::default(), &[990.0, 1010.0]).unwrap();
-    let p = {
-        let r = &r_turn;
-        let mut v = vec![vec![0.0; n]; modes.n_states()];
-        fill(&mut v, 1000.0);
-        let x: Vec<f64> = (0..n).map(|i| speed * i as f64 / rate).collect();
-        wheel_band_power(&WheelPowerInputs {
-            basis: &b,
-            radiation: r,
-            modes: &modes,
-            velocity: &v,
-            wheel_position_m: &x,
-            radius_m: radius,
-            sample_rate_hz: rate,
-            bands: &bands,
-        })
-        .unwrap()
-    };
+    let p = run(&r_turn, 1000.0, speed);
     let direct = 0.5 * (direct_power(&b, 2, &a, 990.0) + direct_power(&b, 2, &a, 1010.0));
     let e_turn = db(p.total_power_w()[0] / direct);
     println!("turning: {e_turn:+.5} dB");
     assert!(e_turn.abs() < 0.01, "{e_turn}");
     // Between radiation frequencies 100 Hz apart (10 %, the spacing of two per
     // one-third-octave band is 12 %): the error of interpolating W linearly, at the midpoint.
-    let p = run(1050.0, 0.0);
+    let p = run(&r, 1050.0, 0.0);
     let direct = direct_power(&b, 2, &a, 1050.0);
     let e_interp = db(p.total_power_w()[0] / direct);
     println!("1050 Hz, interpolated: {e_interp:+.4} dB");
