@@ -132,15 +132,30 @@ pub struct History {
     pub steps: usize,
 }
 
+/// One track mode's constant per-step factors: the exponential integrator's
+/// [`StepCoefficients`] as the predictor and the corrector combine them, and the mode's
+/// acceleration shape at the (fixed) accelerometer.
+#[derive(Debug, Clone, Copy)]
+struct ModeStep {
+    /// e^(lambda h).
+    decay: c64,
+    /// E0 - E1: the weight of the step's starting force in the predictor.
+    drive: c64,
+    /// E1: the weight of the step's end force.
+    e1: c64,
+    /// lambda_k psi_k(x_a): the mode's part of the acceleration at the accelerometer per
+    /// unit modal velocity z_k'.
+    acc_shape: c64,
+}
+
 /// The track's modal states and their per-step work.
 struct TrackStates<'a> {
     track: &'a ModalTrack,
-    coeffs: Vec<StepCoefficients>,
+    steps: Vec<ModeStep>,
     z: Vec<c64>,
     z_pred: Vec<c64>,
     psi_now: Vec<c64>,
     psi_next: Vec<c64>,
-    psi_acc: Vec<c64>,
 }
 
 impl<'a> TrackStates<'a> {
@@ -156,20 +171,30 @@ impl<'a> TrackStates<'a> {
     ) -> (Self, f64) {
         let m = track.n_modes;
         let zero = vec![c64::new(0.0, 0.0); m];
+        let mut psi_acc = zero.clone();
+        track.shape_at(&path.point(accelerometer_x_m), &mut psi_acc);
+        let steps = track
+            .lambda
+            .iter()
+            .zip(&psi_acc)
+            .map(|(&l, &pa)| {
+                let c = StepCoefficients::new(l, h_s);
+                ModeStep {
+                    decay: c.decay,
+                    drive: c.e0 - c.e1,
+                    e1: c.e1,
+                    acc_shape: l * pa,
+                }
+            })
+            .collect();
         let mut s = Self {
             track,
-            coeffs: track
-                .lambda
-                .iter()
-                .map(|&l| StepCoefficients::new(l, h_s))
-                .collect(),
+            steps,
             z: zero.clone(),
             z_pred: zero.clone(),
             psi_now: zero.clone(),
-            psi_next: zero.clone(),
-            psi_acc: zero,
+            psi_next: zero,
         };
-        track.shape_at(&path.point(accelerometer_x_m), &mut s.psi_acc);
         track.shape_at(&path.point(x0_m), &mut s.psi_now);
         s.z = s
             .psi_now
@@ -183,19 +208,63 @@ impl<'a> TrackStates<'a> {
 
     /// Predictor: the modal state at the end of the step with F_(n+1) = 0, and the rail
     /// deflection it gives under the wheel at `x1_m`, with the instantaneous compliance
-    /// G = local flexibility + sum_k Re(psi_k^2 E1_k).
+    /// G = local flexibility + sum_k Re(psi_k^2 E1_k). The mode shapes at `x1_m` are formed
+    /// in the same pass (from the rows of the element's nonzero shape-function weights).
     fn predict(&mut self, path: &dyn RailPath, x1_m: f64, force_n: f64) -> (f64, f64) {
+        let p = path.point(x1_m);
+        let compliance = path.local_flexibility_m_per_n(x1_m);
+        let m = self.track.n_modes;
+        let mut rows: [&[c64]; 4] = [&[]; 4];
+        let mut weights = [0.0; 4];
+        let mut active = 0;
+        for (&dof, &w) in p.dofs.iter().zip(&p.weights) {
+            if w != 0.0 {
+                rows[active] = &self.track.shapes[dof * m..(dof + 1) * m];
+                weights[active] = w;
+                active += 1;
+            }
+        }
+        match active {
+            4 => self.predict_on::<4>(&rows, &weights, force_n, compliance),
+            3 => self.predict_on::<3>(&rows, &weights, force_n, compliance),
+            2 => self.predict_on::<2>(&rows, &weights, force_n, compliance),
+            1 => self.predict_on::<1>(&rows, &weights, force_n, compliance),
+            _ => self.predict_on::<0>(&rows, &weights, force_n, compliance),
+        }
+    }
+
+    /// [`TrackStates::predict`] with psi_k(x1) = sum_i `weights[i]` `rows[i][k]` over the
+    /// first `N` rows (summed in row order from zero, as [`ModalTrack::shape_at`] does).
+    #[inline(always)]
+    fn predict_on<const N: usize>(
+        &mut self,
+        rows: &[&[c64]; 4],
+        weights: &[f64; 4],
+        force_n: f64,
+        mut compliance: f64,
+    ) -> (f64, f64) {
         let t = self.track;
-        t.shape_at(&path.point(x1_m), &mut self.psi_next);
+        let m = t.n_modes;
+        let rows: [&[c64]; N] = std::array::from_fn(|i| &rows[i][..m]);
+        let (steps, z, psi_now) = (&self.steps[..m], &self.z[..m], &self.psi_now[..m]);
+        let (z_pred, psi_next, weight) = (
+            &mut self.z_pred[..m],
+            &mut self.psi_next[..m],
+            &t.weight[..m],
+        );
         let mut rail_pred = 0.0;
-        let mut compliance = path.local_flexibility_m_per_n(x1_m);
-        for k in 0..t.n_modes {
-            let c = &self.coeffs[k];
-            let zp = c.decay * self.z[k] + (c.e0 - c.e1) * self.psi_now[k] * force_n;
-            self.z_pred[k] = zp;
-            let w = t.weight[k];
-            rail_pred += w * (self.psi_next[k] * zp).re;
-            compliance += w * (self.psi_next[k] * self.psi_next[k] * c.e1).re;
+        for k in 0..m {
+            let mut psi = c64::new(0.0, 0.0);
+            for i in 0..N {
+                psi += rows[i][k] * weights[i];
+            }
+            psi_next[k] = psi;
+            let c = &steps[k];
+            let zp = c.decay * z[k] + c.drive * psi_now[k] * force_n;
+            z_pred[k] = zp;
+            let w = weight[k];
+            rail_pred += w * (psi * zp).re;
+            compliance += w * (psi * psi * c.e1).re;
         }
         (rail_pred, compliance)
     }
@@ -204,12 +273,15 @@ impl<'a> TrackStates<'a> {
     /// accelerometer, u'' = sum_k lambda_k psi_k(x_a) z_k' with z_k' = lambda_k z_k + psi_k F.
     fn correct(&mut self, f1: f64) -> f64 {
         let t = self.track;
+        let m = t.n_modes;
+        let (steps, z_pred, psi_next) = (&self.steps[..m], &self.z_pred[..m], &self.psi_next[..m]);
+        let (z, lambda, weight) = (&mut self.z[..m], &t.lambda[..m], &t.weight[..m]);
         let mut acc = 0.0;
-        for k in 0..t.n_modes {
-            let zk = self.z_pred[k] + self.coeffs[k].e1 * self.psi_next[k] * f1;
-            self.z[k] = zk;
-            let l = t.lambda[k];
-            acc += t.weight[k] * (l * self.psi_acc[k] * (l * zk + self.psi_next[k] * f1)).re;
+        for k in 0..m {
+            let c = &steps[k];
+            let zk = z_pred[k] + c.e1 * psi_next[k] * f1;
+            z[k] = zk;
+            acc += weight[k] * (c.acc_shape * (lambda[k] * zk + psi_next[k] * f1)).re;
         }
         std::mem::swap(&mut self.psi_now, &mut self.psi_next);
         acc
