@@ -564,17 +564,28 @@ impl Prepared {
                 .map_err(RunError::Measured)?;
         }
         let s = self.scenario();
-        let t_path = Instant::now();
+        // The rolling-noise baseline's preparation (its own geometry on the shared track and
+        // wheel stages) does not need the path: built beside it.
+        let prepare_baseline = || {
+            (s.noise.enabled && s.noise.baseline)
+                .then(|| self.sharing_stages(baseline_scenario(s)))
+                .transpose()
+                .map_err(RunError::Baseline)
+        };
         let own_path;
-        let (path, range, path_s) = match path {
-            Some((p, range)) => (p, range, 0.0),
+        let (path, range, path_s, baseline) = match path {
+            Some((p, range)) => (p, range, 0.0, prepare_baseline()?),
             None => {
-                own_path = self.track_path();
-                (
-                    &own_path,
-                    self.path_range_m(),
-                    t_path.elapsed().as_secs_f64(),
-                )
+                let ((p, path_s), baseline) = rayon::join(
+                    || {
+                        let t = Instant::now();
+                        let p = self.track_path();
+                        (p, t.elapsed().as_secs_f64())
+                    },
+                    prepare_baseline,
+                );
+                own_path = p;
+                (&own_path, self.path_range_m(), path_s, baseline?)
             }
         };
         let build_stage = s.noise.enabled && shared_noise.is_none();
@@ -583,6 +594,7 @@ impl Prepared {
             range,
             &options.models,
             build_stage,
+            baseline.as_ref(),
             progress,
             options,
         )?;
@@ -678,23 +690,21 @@ impl Prepared {
 
     /// The time loops of `models` on `path`, and beside them (on the core the shorter model
     /// leaves free) the noise stage when `build_stage` (the field track's forced response does
-    /// not depend on the contact force) and the rolling-noise baseline with `noise.baseline`
+    /// not depend on the contact force) and the rolling-noise `baseline`'s loops when given
     /// (the same track stage, a smooth wheel, the same rail roughness: the same layout,
     /// spectrum and seed realise the same profile).
+    #[allow(clippy::too_many_arguments)]
     fn simulate_with_stages(
         &self,
         path: &TrackPath,
         range: (f64, f64),
         models: &[ContactModel],
         build_stage: bool,
+        baseline: Option<&Prepared>,
         progress: &(dyn Fn(ContactModel, usize) + Sync),
         options: &RunOptions,
     ) -> Result<Simulated, RunError> {
         let s = self.scenario();
-        let baseline = (s.noise.enabled && s.noise.baseline)
-            .then(|| self.sharing_stages(baseline_scenario(s)))
-            .transpose()
-            .map_err(RunError::Baseline)?;
         let cancel = options.cancel.as_ref().map(|c| c.0.as_ref());
         let (simulated, (stage, baseline_run)) = rayon::join(
             || self.simulate_cancellable(path, range, models, progress, cancel),
@@ -719,7 +729,6 @@ impl Prepared {
                     || {
                         let t = Instant::now();
                         let out = baseline
-                            .as_ref()
                             .map(|b| {
                                 b.simulate_cancellable(path, range, models, &|_, _| {}, cancel)
                             })
