@@ -33,7 +33,7 @@ use crate::signal::{
     AnalysisWindow, MeasuredComparison, MeasuredSpectrum, ModelHistory, ModelSpectra, SignalError,
     analyse_model,
 };
-use crate::simulation::{ContactModel, Prepared, SimulationError, StageTimings, baseline_scenario};
+use crate::simulation::{ContactModel, Prepared, SimulationError, StageTimings};
 use crate::track::{CacheStatus, ModalCache};
 use crate::wheel::WheelMode;
 use crate::wheel::radiation::WheelRadiation;
@@ -568,7 +568,7 @@ impl Prepared {
         // wheel stages) does not need the path: built beside it.
         let prepare_baseline = || {
             (s.noise.enabled && s.noise.baseline)
-                .then(|| self.sharing_stages(baseline_scenario(s)))
+                .then(|| self.baseline())
                 .transpose()
                 .map_err(RunError::Baseline)
         };

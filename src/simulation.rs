@@ -530,6 +530,8 @@ pub struct Prepared {
     warnings: Vec<ScenarioWarning>,
     wheel: Option<Arc<WheelStage>>,
     wheel_modes: WheelModes,
+    /// The rolling-noise baseline's geometry when built before ([`Prepared::with_baseline_geometry`]).
+    baseline_geometry: Option<Arc<GeometryStage>>,
 }
 
 /// Margin in m added around the wheel's path when precomputing the residual flexibility.
@@ -679,7 +681,42 @@ impl Prepared {
                 .as_ref()
                 .map_or_else(WheelModes::rigid, |w| w.modes.clone()),
             wheel,
+            baseline_geometry: None,
         })
+    }
+
+    /// This preparation with the geometry stage of its rolling-noise baseline
+    /// ([`baseline_scenario`]) built before, e.g. shared by the cases of a sweep: refuses a
+    /// stage of another geometry ([`geometry_key`] of the baseline scenario).
+    pub fn with_baseline_geometry(
+        mut self,
+        geometry: Arc<GeometryStage>,
+    ) -> Result<Self, SimulationError> {
+        let found = geometry_key(&baseline_scenario(&self.scenario));
+        if found != geometry.key {
+            return Err(SimulationError::GeometryMismatch {
+                expected: geometry.key.clone(),
+                found,
+            });
+        }
+        self.baseline_geometry = Some(geometry);
+        Ok(self)
+    }
+
+    /// The preparation of the rolling-noise baseline ([`baseline_scenario`]) on this one's
+    /// track and wheel stages: [`Prepared::sharing_stages`], or on the baseline geometry given
+    /// to [`Prepared::with_baseline_geometry`] (the same numbers, bit for bit).
+    pub fn baseline(&self) -> Result<Self, SimulationError> {
+        let scenario = baseline_scenario(&self.scenario);
+        match &self.baseline_geometry {
+            None => self.sharing_stages(scenario),
+            Some(g) => Self::with_stages(
+                scenario,
+                Arc::clone(&self.stage),
+                Arc::clone(g),
+                self.wheel.clone(),
+            ),
+        }
     }
 
     /// The flexible wheel's modal states in the time loop (empty for the rigid wheel).

@@ -21,8 +21,8 @@ use crate::interaction::{RunMetrics, TrackPath};
 use crate::noise::{NoiseError, NoiseStage};
 use crate::run::{Results, RunError, RunOptions, noise_stage, noise_stage_key};
 use crate::simulation::{
-    ContactModel, GeometryStage, Prepared, SimulationError, TrackStage, WheelStage, geometry_key,
-    path_range_m, run_layout, track_cache_key, wheel_key,
+    ContactModel, GeometryStage, Prepared, SimulationError, TrackStage, WheelStage,
+    baseline_scenario, geometry_key, path_range_m, run_layout, track_cache_key, wheel_key,
 };
 use crate::track::ModalCache;
 use rayon::prelude::*;
@@ -200,6 +200,14 @@ fn plan<'a>(sweep: &'a Sweep, indices: &[usize]) -> Plan<'a> {
         let g = geometry_key(&scenario);
         if !plan.geometries.iter().any(|(k, _)| *k == g) {
             plan.geometries.push((g, scenario.clone()));
+        }
+        // The rolling-noise baseline's geometry (the smooth wheel) is shared as well.
+        if scenario.noise.enabled && scenario.noise.baseline {
+            let b = baseline_scenario(&scenario);
+            let g = geometry_key(&b);
+            if !plan.geometries.iter().any(|(k, _)| *k == g) {
+                plan.geometries.push((g, b));
+            }
         }
         let w = wheel_key(&scenario);
         if !plan.wheels.iter().any(|(k, _)| *k == w) {
@@ -383,8 +391,21 @@ fn run_case(
         .noise
         .enabled
         .then(|| &shared.noise[&noise_stage_key(&scenario)]);
-    let p = Prepared::with_stages(scenario, Arc::clone(track), geometry, wheel)
+    let baseline_geometry = (scenario.noise.enabled && scenario.noise.baseline)
+        .then(|| {
+            shared
+                .geometries
+                .get(&geometry_key(&baseline_scenario(&scenario)))
+        })
+        .flatten();
+    let mut p = Prepared::with_stages(scenario, Arc::clone(track), geometry, wheel)
         .map_err(|e| CaseError::Prepare(Arc::new(e)))?;
+    // A baseline geometry that failed is left to the run, which reports it as the baseline's.
+    if let Some(Ok(g)) = baseline_geometry {
+        p = p
+            .with_baseline_geometry(Arc::clone(g))
+            .map_err(|e| CaseError::Prepare(Arc::new(e)))?;
+    }
     let noise = noise
         .map(|n| n.as_ref().map_err(Clone::clone))
         .transpose()?;
