@@ -577,3 +577,41 @@ fn resume_refuses_edited_records_and_restores_lost_case_directories() {
     let (_, again) = read_csv(&dir.join("o/sweep.csv"));
     assert_eq!(&again[0][..5], &rows[0][..5]);
 }
+
+#[test]
+fn a_shared_baseline_geometry_gives_the_baseline_a_single_run_prepares() {
+    // The sweep builds the rolling-noise baseline's geometry (the smooth wheel) once and hands
+    // it to every case (Prepared::with_baseline_geometry): the baseline prepared on it must
+    // be the one a single run prepares (Prepared::baseline on its own geometry), input for
+    // input, and another geometry (the flat's own) must be refused.
+    use railimpact::simulation::{GeometryStage, Prepared, SimulationError, baseline_scenario};
+    use std::sync::Arc;
+    let s = common::default_scenario();
+    assert!(s.noise.enabled && s.noise.baseline);
+    let cache = common::modal_cache();
+    let run = Prepared::new(s.clone(), &cache).unwrap();
+    let alone = run.baseline().unwrap();
+    let smooth = Arc::new(GeometryStage::new(&baseline_scenario(&s)).unwrap());
+    let shared = Prepared::new(s.clone(), &cache)
+        .unwrap()
+        .with_baseline_geometry(smooth)
+        .unwrap()
+        .baseline()
+        .unwrap();
+    assert_eq!(shared.hertz_input(), alone.hertz_input());
+    assert_eq!(shared.layout(), alone.layout());
+    assert_eq!(shared.rail_roughness(), alone.rail_roughness());
+    assert_eq!(shared.hertz_rail_roughness(), alone.hertz_rail_roughness());
+    // The baseline's input is the smooth wheel's, not the flat's.
+    assert_ne!(shared.hertz_input(), run.hertz_input());
+    let flat = Arc::new(GeometryStage::new(&s).unwrap());
+    let refused = Prepared::new(s, &cache)
+        .unwrap()
+        .with_baseline_geometry(flat)
+        .err()
+        .unwrap();
+    assert!(
+        matches!(refused, SimulationError::GeometryMismatch { .. }),
+        "{refused}"
+    );
+}
