@@ -7,6 +7,7 @@
 //! written leaves the computed result valid. The caller chooses the directory
 //! ([`crate::track::ModalCache::directory`]); without one no file is read or written.
 
+use crate::cache_bytes::Header;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -40,6 +41,48 @@ impl CacheKind {
             Self::WheelModes => "wheel-modes-",
             Self::WheelRadiation => "wheel-radiation-",
             Self::NoiseStage => "noise-stage-",
+        }
+    }
+
+    /// The kind's format version: in every file's header and in the kind's cache keys;
+    /// bumped on any change of the file layout or of the computation the file stores.
+    pub const fn format_version(self) -> u32 {
+        match self {
+            Self::TrackModes => 3,
+            Self::WheelModes => 2,
+            Self::WheelRadiation => 3,
+            Self::NoiseStage => 1,
+        }
+    }
+
+    /// The magic bytes that open the kind's files.
+    const fn magic(self) -> &'static [u8; 8] {
+        match self {
+            Self::TrackModes => b"RIMODES\0",
+            Self::WheelModes => b"RIWHEEL\0",
+            Self::WheelRadiation => b"RIWHRAD\0",
+            Self::NoiseStage => b"RINOISE\0",
+        }
+    }
+
+    /// The kind in words, for the reasons a file is not trusted.
+    const fn description(self) -> &'static str {
+        match self {
+            Self::TrackModes => "modal cache",
+            Self::WheelModes => "wheel modal cache",
+            Self::WheelRadiation => "wheel radiation cache",
+            Self::NoiseStage => "noise stage cache",
+        }
+    }
+
+    /// The header of the kind's file of `key` (`crate::cache_bytes`): magic, format version,
+    /// key.
+    pub(crate) fn header(self, key: &str) -> Header<'_> {
+        Header {
+            magic: self.magic(),
+            version: self.format_version(),
+            key,
+            what: self.description(),
         }
     }
 

@@ -66,6 +66,21 @@ fn checksum_times(bytes: &[u8]) -> (f64, f64) {
     (sha, xxh)
 }
 
+/// The best of 3 of reading the file at `path` into memory and of `decode` (checksum and
+/// decoding) on its bytes, in s.
+fn best_read_and_decode(path: &Path, mut decode: impl FnMut(&[u8])) -> (f64, f64) {
+    let (mut file_s, mut decode_s) = (f64::INFINITY, f64::INFINITY);
+    for _ in 0..3 {
+        let t = Instant::now();
+        let bytes = std::fs::read(path).unwrap();
+        file_s = file_s.min(t.elapsed().as_secs_f64());
+        let t = Instant::now();
+        decode(&bytes);
+        decode_s = decode_s.min(t.elapsed().as_secs_f64());
+    }
+    (file_s, decode_s)
+}
+
 /// The default track's basis read from the cache: file, checksums and decoding, printed
 /// beside the stage's (docs/benchmarks.md, "Cache reads"); the read is a hit and equals the
 /// stored basis.
@@ -74,17 +89,11 @@ fn the_track_basis_read_costs() {
     let s = common::default_scenario();
     let stage = TrackStage::new(&s, &common::modal_cache()).unwrap();
     let key = track_cache_key(&s);
-    let path = railimpact::track::cache::cache_file(Path::new(&common::modes_dir()), &key);
-    let (mut file_s, mut decode_s) = (f64::INFINITY, f64::INFINITY);
-    for _ in 0..3 {
-        let t = Instant::now();
-        let bytes = std::fs::read(&path).unwrap();
-        file_s = file_s.min(t.elapsed().as_secs_f64());
-        let t = Instant::now();
-        let basis = railimpact::track::cache::decode(&bytes, &key, stage.track().n_dof()).unwrap();
-        decode_s = decode_s.min(t.elapsed().as_secs_f64());
+    let path = CacheKind::TrackModes.file(Path::new(&common::modes_dir()), &key);
+    let (file_s, decode_s) = best_read_and_decode(&path, |bytes| {
+        let basis = railimpact::track::cache::decode(bytes, &key, stage.track().n_dof()).unwrap();
         assert!(basis == *stage.basis());
-    }
+    });
     let bytes = std::fs::read(&path).unwrap();
     let (sha_s, xxh_s) = checksum_times(&bytes);
     eprintln!(
@@ -128,16 +137,9 @@ fn the_default_stage_reads_back_bit_for_bit() {
     let read = read.unwrap();
     let key = stage_cache_key(&spec);
     // The read's parts: the file into memory, then the checksum and the decoding.
-    let (mut file_s, mut decode_s) = (f64::INFINITY, f64::INFINITY);
-    for _ in 0..3 {
-        let t = Instant::now();
-        let bytes = std::fs::read(&path).unwrap();
-        file_s = file_s.min(t.elapsed().as_secs_f64());
-        let t = Instant::now();
-        let st = decode(&bytes, &key, &spec).unwrap();
-        decode_s = decode_s.min(t.elapsed().as_secs_f64());
-        drop(st);
-    }
+    let (file_s, decode_s) = best_read_and_decode(&path, |bytes| {
+        drop(decode(bytes, &key, &spec).unwrap());
+    });
     let size = std::fs::metadata(&path).unwrap().len();
     let bytes = std::fs::read(&path).unwrap();
     let (sha_s, xxh_s) = checksum_times(&bytes);

@@ -4,11 +4,12 @@
 
 use crate::Scenario;
 use crate::atomic::{OutputSet, write_atomic};
+use crate::disk_cache::CacheKind;
 use crate::disk_cache::clear;
 use crate::noise::stage_cache::stage_cache_file;
 use crate::run::noise_spec;
 use crate::simulation::{track_cache_key, track_spec};
-use crate::track::cache::{cache_dir, cache_file};
+use crate::track::cache::cache_dir;
 use crate::track::{CacheStatus, ModalBasis, ModalCache, TrackModel};
 use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
@@ -35,7 +36,9 @@ pub fn path(scenario: Option<&Path>) -> Result<String> {
     let mut text = format!(
         "cache directory: {}\nthis scenario's modal basis: {}\n",
         dir.display(),
-        cache_file(&dir, &track_cache_key(&s)).display()
+        CacheKind::TrackModes
+            .file(&dir, &track_cache_key(&s))
+            .display()
     );
     if s.noise.enabled {
         let stage = stage_cache_file(&dir, &noise_spec(&s));

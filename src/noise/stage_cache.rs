@@ -18,7 +18,7 @@
 use super::field::TrackTransfer;
 use super::moving::{LoadNodes, MovingGeometry, MovingSolve, MovingTransfer, Observations, Region};
 use super::{NoiseError, NoiseSpec, NoiseStage};
-use crate::cache_bytes::{Header, Reader, Writer, f64_at};
+use crate::cache_bytes::{Reader, Writer, f64_at};
 use crate::disk_cache::{CacheKind, load_or_compute};
 use crate::scenario::RailRadiation;
 use crate::signal::ThirdOctaveBand;
@@ -27,9 +27,9 @@ use faer::{Mat, c64};
 use sha2::{Digest, Sha256};
 use std::path::{Path, PathBuf};
 
-/// Version of the file layout and of the stage's computation; bump on any change to either.
-pub const STAGE_FORMAT_VERSION: u32 = 1;
-const MAGIC: &[u8; 8] = b"RINOISE\0";
+/// Version of the file layout and of the stage's computation, bumped on any change to either
+/// in [`CacheKind::format_version`].
+pub const STAGE_FORMAT_VERSION: u32 = CacheKind::NoiseStage.format_version();
 
 /// The cache key of the stage of `spec` (hex SHA-256; see the module documentation).
 pub fn stage_cache_key(spec: &NoiseSpec) -> String {
@@ -64,19 +64,9 @@ impl NoiseStage {
     }
 }
 
-/// The header of the cache file of `key`.
-fn header(key: &str) -> Header<'_> {
-    Header {
-        magic: MAGIC,
-        version: STAGE_FORMAT_VERSION,
-        key,
-        what: "noise stage cache",
-    }
-}
-
 /// Serialise a stage (see the module documentation for the layout).
 pub fn encode(stage: &NoiseStage, key: &str) -> Vec<u8> {
-    let mut w = Writer::new(&header(key), 0);
+    let mut w = Writer::new(&CacheKind::NoiseStage.header(key), 0);
     w.f64(stage.track_length_m);
     w.usize(stage.track_dofs);
     put_transfer(&mut w, &stage.transfer);
@@ -101,7 +91,7 @@ pub fn encode(stage: &NoiseStage, key: &str) -> Vec<u8> {
 
 /// Deserialise and check the stage of `spec` stored under `key`.
 pub fn decode(bytes: &[u8], key: &str, spec: &NoiseSpec) -> Result<NoiseStage, String> {
-    let mut r = Reader::open(bytes, &header(key))?;
+    let mut r = Reader::open(bytes, &CacheKind::NoiseStage.header(key))?;
     let track_length_m = r.f64()?;
     let track_dofs = r.usize()?;
     let transfer = get_transfer(&mut r)?;

@@ -11,7 +11,7 @@ use super::TrackError;
 use super::assembly::TrackModel;
 use super::modal::ModalBasis;
 use super::spec::TrackSpec;
-use crate::cache_bytes::{Header, Reader, Writer, f64_at};
+use crate::cache_bytes::{Reader, Writer, f64_at};
 pub use crate::disk_cache::CacheStatus;
 use crate::disk_cache::{CacheKind, load_or_compute};
 use crate::scenario::ModesConfig;
@@ -19,10 +19,9 @@ use faer::{Mat, c64};
 use sha2::{Digest, Sha256};
 use std::path::{Path, PathBuf};
 
-/// Version of the cache file layout and of the modal algorithm; bump on any change (3: the
-/// XXH3-128 checksum of `crate::cache_bytes`).
-pub const FORMAT_VERSION: u32 = 3;
-const MAGIC: &[u8; 8] = b"RIMODES\0";
+/// Version of the cache file layout and of the modal algorithm, bumped on any change in
+/// [`CacheKind::format_version`] (3: the XXH3-128 checksum of `crate::cache_bytes`).
+pub const FORMAT_VERSION: u32 = CacheKind::TrackModes.format_version();
 
 /// Where the modal basis of a run may be cached: a choice of the caller (the library's
 /// [`crate::RunOptions::modal_cache`]), not of the physics.
@@ -88,21 +87,6 @@ pub fn cache_dir(cfg: &ModesConfig) -> Option<PathBuf> {
         .map(|h| PathBuf::from(h).join(".cache").join("railimpact"))
 }
 
-/// The cache file of a key in a directory: `modes-<key>.bin`.
-pub fn cache_file(dir: &Path, key: &str) -> PathBuf {
-    CacheKind::TrackModes.file(dir, key)
-}
-
-/// The header of the cache file of `key`.
-fn header(key: &str) -> Header<'_> {
-    Header {
-        magic: MAGIC,
-        version: FORMAT_VERSION,
-        key,
-        what: "modal cache",
-    }
-}
-
 /// Serialise a basis (see the module documentation for the layout).
 pub fn encode(basis: &ModalBasis, key: &str) -> Vec<u8> {
     let n = basis.modes.nrows();
@@ -114,7 +98,10 @@ pub fn encode(basis: &ModalBasis, key: &str) -> Vec<u8> {
         stored.push(k);
         k += if lam[k].im > 0.0 { 2 } else { 1 };
     }
-    let mut b = Writer::new(&header(key), 32 + stored.len() * (n + 1) * 16);
+    let mut b = Writer::new(
+        &CacheKind::TrackModes.header(key),
+        32 + stored.len() * (n + 1) * 16,
+    );
     b.usize(n);
     b.usize(basis.undamped_hz.len());
     b.usize(stored.len());
@@ -135,7 +122,7 @@ pub fn encode(basis: &ModalBasis, key: &str) -> Vec<u8> {
 
 /// Deserialise and check a basis for `key` and a track of `n_dof` DOFs.
 pub fn decode(bytes: &[u8], key: &str, n_dof: usize) -> Result<ModalBasis, String> {
-    let mut r = Reader::open(bytes, &header(key))?;
+    let mut r = Reader::open(bytes, &CacheKind::TrackModes.header(key))?;
     let n = r.u64()? as usize;
     if n != n_dof {
         return Err(format!("{n} DOFs, the track has {n_dof}"));
@@ -201,7 +188,7 @@ impl ModalBasis {
         dir: Option<&Path>,
     ) -> Result<(ModalBasis, CacheStatus), TrackError> {
         load_or_compute(
-            dir.map(|d| cache_file(d, key)),
+            dir.map(|d| CacheKind::TrackModes.file(d, key)),
             |bytes| decode(bytes, key, track.n_dof()),
             || ModalBasis::compute(track, max_frequency_hz),
             |basis| encode(basis, key),

@@ -12,15 +12,14 @@
 
 use super::WheelError;
 use super::modal::{HarmonicSummary, WheelModalBasis, WheelSpec};
-use crate::cache_bytes::{Header, Reader, Writer};
+use crate::cache_bytes::{Reader, Writer};
 use crate::disk_cache::{CacheKind, CacheStatus, load_or_compute};
 use sha2::{Digest, Sha256};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-/// Version of the file layout and of the algorithm; bump on any change (2: the XXH3-128
-/// checksum of `crate::cache_bytes`).
-pub const FORMAT_VERSION: u32 = 2;
-const MAGIC: &[u8; 8] = b"RIWHEEL\0";
+/// Version of the file layout and of the algorithm, bumped on any change in
+/// [`CacheKind::format_version`] (2: the XXH3-128 checksum of `crate::cache_bytes`).
+pub const FORMAT_VERSION: u32 = CacheKind::WheelModes.format_version();
 
 /// The cache key of a spec (hex SHA-256).
 pub fn cache_key(spec: &WheelSpec) -> String {
@@ -47,25 +46,10 @@ pub fn cache_key(spec: &WheelSpec) -> String {
     h.finalize().iter().map(|b| format!("{b:02x}")).collect()
 }
 
-/// The cache file of a key: `wheel-modes-<key>.bin`.
-pub fn cache_file(dir: &Path, key: &str) -> PathBuf {
-    CacheKind::WheelModes.file(dir, key)
-}
-
-/// The header of the cache file of `key`.
-fn header(key: &str) -> Header<'_> {
-    Header {
-        magic: MAGIC,
-        version: FORMAT_VERSION,
-        key,
-        what: "wheel modal cache",
-    }
-}
-
 /// Serialise a basis.
 pub fn encode(basis: &WheelModalBasis, key: &str) -> Vec<u8> {
     let nn = basis.mesh.nodes.len();
-    let mut b = Writer::new(&header(key), 0);
+    let mut b = Writer::new(&CacheKind::WheelModes.header(key), 0);
     b.usize(nn);
     b.usize(basis.harmonics.len());
     b.usize(basis.modes.len());
@@ -94,7 +78,7 @@ pub fn encode(basis: &WheelModalBasis, key: &str) -> Vec<u8> {
 
 /// Deserialise and check a basis for `key` and `spec`.
 pub fn decode(bytes: &[u8], key: &str, spec: &WheelSpec) -> Result<WheelModalBasis, String> {
-    let mut r = Reader::open(bytes, &header(key))?;
+    let mut r = Reader::open(bytes, &CacheKind::WheelModes.header(key))?;
     let nn = r.u64()? as usize;
     let nh = r.u64()? as usize;
     let nm = r.u64()? as usize;
@@ -141,7 +125,7 @@ impl WheelModalBasis {
     ) -> Result<(WheelModalBasis, CacheStatus), WheelError> {
         let key = cache_key(spec);
         load_or_compute(
-            dir.map(|d| cache_file(d, &key)),
+            dir.map(|d| CacheKind::WheelModes.file(d, &key)),
             |bytes| decode(bytes, &key, spec),
             || Self::compute(spec),
             |basis| encode(basis, &key),

@@ -29,17 +29,17 @@
 use super::WheelError;
 use super::modal::WheelModalBasis;
 use crate::bem::{Air, BemOptions, Generator, HarmonicLoad, NormalVelocity, RadiationSolver};
-use crate::cache_bytes::{Header, Reader, Writer};
+use crate::cache_bytes::{Reader, Writer};
 use crate::disk_cache::{CacheKind, CacheStatus, load_or_compute};
 use faer::c64;
 use rayon::prelude::*;
 use sha2::{Digest, Sha256};
 use std::path::Path;
 
-/// Version of the cache layout and of the computation; bump on any change (3: the XXH3-128
-/// checksum of `crate::cache_bytes` and the ring kernels' four-lane sums).
-pub const RADIATION_FORMAT_VERSION: u32 = 3;
-const MAGIC: &[u8; 8] = b"RIWHRAD\0";
+/// Version of the cache layout and of the computation, bumped on any change in
+/// [`CacheKind::format_version`] (3: the XXH3-128 checksum of `crate::cache_bytes` and the
+/// ring kernels' four-lane sums).
+pub const RADIATION_FORMAT_VERSION: u32 = CacheKind::WheelRadiation.format_version();
 
 /// The power matrices of the modes of one circumferential order.
 #[derive(Debug, Clone, PartialEq)]
@@ -251,18 +251,8 @@ pub fn radiation_cache_key(
     h.finalize().iter().map(|b| format!("{b:02x}")).collect()
 }
 
-/// The header of the cache file of `key`.
-fn header(key: &str) -> Header<'_> {
-    Header {
-        magic: MAGIC,
-        version: RADIATION_FORMAT_VERSION,
-        key,
-        what: "wheel radiation cache",
-    }
-}
-
 fn encode(r: &WheelRadiation, key: &str) -> Vec<u8> {
-    let mut b = Writer::new(&header(key), 0);
+    let mut b = Writer::new(&CacheKind::WheelRadiation.header(key), 0);
     b.usize(r.frequencies_hz.len());
     for &f in &r.frequencies_hz {
         b.f64(f);
@@ -289,7 +279,7 @@ fn encode(r: &WheelRadiation, key: &str) -> Vec<u8> {
 }
 
 fn decode(bytes: &[u8], key: &str, basis: &WheelModalBasis) -> Result<WheelRadiation, String> {
-    let mut r = Reader::open(bytes, &header(key))?;
+    let mut r = Reader::open(bytes, &CacheKind::WheelRadiation.header(key))?;
     let nf = r.usize()?;
     if nf > r.len() / 8 {
         return Err("inconsistent size".into());
