@@ -62,8 +62,13 @@ pub struct CgWorkspace {
     r: Vec<f64>,
     z: Vec<f64>,
     masked: Vec<f64>,
+    /// Elements changed by the last step (see `IterationState`).
+    changed: Vec<(usize, f64)>,
     /// Whether `u` holds A p of the starting pressure of the next solve.
     u_known: bool,
+    /// Start displacements extrapolated from earlier ones since `u` was last an FFT product
+    /// (0: an FFT product and at most `REFRESH` exact incremental updates).
+    u_age: usize,
 }
 
 impl CgWorkspace {
@@ -78,12 +83,49 @@ impl CgWorkspace {
         &self.u
     }
 
+    /// How many linear extrapolations of earlier displacements
+    /// ([`CgWorkspace::set_extrapolated_start_displacement`]) stand between
+    /// [`CgWorkspace::displacement_m`] and its last FFT product (0: none).
+    pub fn displacement_age(&self) -> usize {
+        self.u_age
+    }
+
     /// Declare `u_m` = A p of the starting pressure of the next [`solve_cg`] (a warm start at
-    /// unchanged grid): its first FFT product is skipped.
-    pub fn set_start_displacement(&mut self, u_m: &[f64]) {
+    /// unchanged grid), `age` extrapolations from an FFT product
+    /// ([`CgWorkspace::displacement_age`]): its first FFT product is skipped.
+    pub fn set_start_displacement(&mut self, u_m: &[f64], age: usize) {
         self.u.clear();
         self.u.extend_from_slice(u_m);
         self.u_known = true;
+        self.u_age = age;
+    }
+
+    /// Declare the displacement of the extrapolated start p0 = 2 p_n - p_e + sum_k c_k e_k
+    /// (the last two solutions p_n, p_e on this grid, and the clipped elements k raised by
+    /// c_k >= 0 to zero pressure) as A p0 = 2 u_n - u_e + sum_k c_k A e_k from their
+    /// displacements `u_now_m`, `u_before_m` (A is linear; the columns are the tabulated
+    /// coefficients of `op`): exact up to rounding, without an FFT product. `age` is the
+    /// larger age of the two ([`CgWorkspace::displacement_age`]); the result's is one more.
+    pub fn set_extrapolated_start_displacement(
+        &mut self,
+        op: &FftInfluence,
+        u_now_m: &[f64],
+        u_before_m: &[f64],
+        clipped: &[(usize, f64)],
+        age: usize,
+    ) {
+        self.u.clear();
+        self.u.extend(
+            u_now_m
+                .iter()
+                .zip(u_before_m)
+                .map(|(&un, &ue)| 2.0 * un - ue),
+        );
+        for &(k, c) in clipped {
+            op.add_column(k, c, &mut self.u);
+        }
+        self.u_known = true;
+        self.u_age = age + 1;
     }
 }
 
@@ -120,6 +162,8 @@ pub fn solve_cg(
         r,
         z,
         masked,
+        changed,
+        u_age,
         ..
     } = ws;
     // Plain slices: the loops below then keep their base pointers in registers.
@@ -143,9 +187,9 @@ pub fn solve_cg(
         settings,
     };
     let mut state = IterationState {
-        u_valid: start(op, &problem, pressure, u, u_known),
+        u_valid: start(op, &problem, pressure, u, u_known, u_age),
         since_refresh: 0,
-        changed: Vec::new(),
+        changed,
         restart: true,
         restarted: false,
         g_old: 1.0,
@@ -154,6 +198,7 @@ pub fn solve_cg(
     loop {
         if !state.u_valid {
             op.apply(pressure, u);
+            *u_age = 0;
             state.u_valid = true;
             state.since_refresh = 0;
         }
@@ -179,19 +224,19 @@ pub fn solve_cg(
         if gap.residual <= settings.tolerance {
             // The loaded set is balanced but unloaded elements penetrate.
             state.admit_penetrating(op, pressure, g, gap.limit);
-            state.sync_displacement(op, u, None);
+            state.sync_displacement(op, u);
         } else {
             let gz = preconditioned_direction(op, &problem, pressure, masked, z, gap.loaded)?;
             let beta = if state.restart { 0.0 } else { gz / state.g_old };
-            // z is zero off the loaded set, and so is t after this update.
+            // t = P z + beta t: zero off the loaded set.
             for (ti, (&zi, &pi)) in t.iter_mut().zip(z.iter().zip(pressure.iter())) {
                 *ti = if pi > 0.0 { zi + beta * *ti } else { 0.0 };
             }
             state.g_old = gz;
             op.apply(t, r);
             let tau = step_length(&problem, pressure, masked, t, r, gap.loaded)?;
-            state.project_step(pressure, t, g, tau);
-            state.sync_displacement(op, u, Some((tau, r)));
+            state.project_step(pressure, t, g, tau, u, r);
+            state.sync_displacement(op, u);
         }
         if let Some(s) = problem.target_sum {
             rescale_to_sum(pressure, u, s)?;
@@ -213,13 +258,13 @@ struct Problem<'a> {
 }
 
 /// What changes from one iteration to the next besides the vectors.
-struct IterationState {
+struct IterationState<'w> {
     /// Whether u holds A p (by FFT, or by exact incremental updates since the last FFT).
     u_valid: bool,
     /// Incremental updates of u since its last FFT product.
     since_refresh: usize,
     /// Elements whose pressure was set to zero or admitted in the last step, with the change.
-    changed: Vec<(usize, f64)>,
+    changed: &'w mut Vec<(usize, f64)>,
     /// Whether the next direction restarts the conjugacy (beta = 0).
     restart: bool,
     /// Whether the emptied-patch restart was used.
@@ -252,6 +297,7 @@ fn start(
     pressure: &mut [f64],
     u: &mut [f64],
     u_known: bool,
+    u_age: &mut usize,
 ) -> bool {
     let h = problem.h;
     let cold = pressure.iter().all(|&p| p <= 0.0);
@@ -272,19 +318,15 @@ fn start(
     }
     if cold || !u_known {
         op.apply(pressure, u);
+        *u_age = 0;
     }
-    let num: f64 = pressure
-        .iter()
-        .zip(h)
-        .map(|(p, hi)| p * (delta0 - hi))
-        .sum();
-    let sum: f64 = pressure.iter().sum();
-    let den: f64 = pressure
-        .iter()
-        .zip(u.iter())
-        .map(|(p, ui)| p * ui)
-        .sum::<f64>()
-        + kappa * sum * sum;
+    let (mut num, mut sum, mut pu) = (0.0, 0.0, 0.0);
+    for ((&p, &hi), &ui) in pressure.iter().zip(h).zip(u.iter()) {
+        num += p * (delta0 - hi);
+        sum += p;
+        pu += p * ui;
+    }
+    let den = pu + kappa * sum * sum;
     if den > 0.0 && num > 0.0 {
         let s = num / den;
         pressure.iter_mut().for_each(|p| *p *= s);
@@ -304,36 +346,63 @@ fn gap_residual(
     masked: &mut [f64],
     iterations: usize,
 ) -> Result<Option<Gap>, ContactError> {
-    // Gap before the approach, loaded count, their gap sum and the pressure sum.
-    let (mut n_c, mut mean, mut p_sum) = (0usize, 0.0, 0.0);
-    for ((gi, (&ui, &hi)), &pi) in g.iter_mut().zip(u.iter().zip(problem.h)).zip(pressure) {
-        let v = ui + hi;
-        *gi = v;
-        let on = pi > 0.0;
-        n_c += usize::from(on);
-        mean += if on { v } else { 0.0 };
-        p_sum += pi;
-    }
+    let (n_c, delta, big_g, violations, limit, scale) = match problem.line {
+        // The approach does not depend on the gap: one pass after the pressure sum.
+        Some((delta0, kappa)) => {
+            let p_sum: f64 = pressure.iter().sum();
+            let delta = delta0 - kappa * p_sum;
+            let scale = (delta - problem.h_min).max(f64::MIN_POSITIVE);
+            let limit = -problem.settings.tolerance * scale;
+            let (mut n_c, mut big_g, mut violations) = (0usize, 0.0, 0usize);
+            for (((gi, mi), (&ui, &hi)), &pi) in g
+                .iter_mut()
+                .zip(masked.iter_mut())
+                .zip(u.iter().zip(problem.h))
+                .zip(pressure)
+            {
+                let v = (ui + hi) - delta;
+                *gi = v;
+                let on = pi > 0.0;
+                n_c += usize::from(on);
+                let m = if on { v } else { 0.0 };
+                *mi = m;
+                big_g += m * m;
+                violations += usize::from(!on && v < limit);
+            }
+            (n_c, delta, big_g, violations, limit, scale)
+        }
+        // A prescribed force: the approach is the mean gap over the loaded set.
+        None => {
+            let (mut n_c, mut mean) = (0usize, 0.0);
+            for (gi, (&ui, &hi)) in g.iter_mut().zip(u.iter().zip(problem.h)) {
+                *gi = ui + hi;
+            }
+            for (&gi, &pi) in g.iter().zip(pressure) {
+                let on = pi > 0.0;
+                n_c += usize::from(on);
+                mean += if on { gi } else { 0.0 };
+            }
+            if n_c == 0 {
+                return Ok(None);
+            }
+            let delta = mean / n_c as f64;
+            let scale = (delta - problem.h_min).max(f64::MIN_POSITIVE);
+            let limit = -problem.settings.tolerance * scale;
+            let (mut big_g, mut violations) = (0.0, 0usize);
+            for ((gi, mi), &pi) in g.iter_mut().zip(masked.iter_mut()).zip(pressure) {
+                let v = *gi - delta;
+                *gi = v;
+                let on = pi > 0.0;
+                let m = if on { v } else { 0.0 };
+                *mi = m;
+                big_g += m * m;
+                violations += usize::from(!on && v < limit);
+            }
+            (n_c, delta, big_g, violations, limit, scale)
+        }
+    };
     if n_c == 0 {
         return Ok(None);
-    }
-    mean /= n_c as f64;
-    let delta = match problem.line {
-        Some((delta0, kappa)) => delta0 - kappa * p_sum,
-        None => mean,
-    };
-    let scale = (delta - problem.h_min).max(f64::MIN_POSITIVE);
-    let limit = -problem.settings.tolerance * scale;
-    let mut big_g = 0.0;
-    let mut violations = 0usize;
-    for ((gi, mi), &pi) in g.iter_mut().zip(masked.iter_mut()).zip(pressure) {
-        let v = *gi - delta;
-        *gi = v;
-        let on = pi > 0.0;
-        let m = if on { v } else { 0.0 };
-        *mi = m;
-        big_g += m * m;
-        violations += usize::from(!on && v < limit);
     }
     if !big_g.is_finite() {
         return Err(ContactError::Numerical(format!(
@@ -349,8 +418,8 @@ fn gap_residual(
     }))
 }
 
-/// The preconditioned direction z = P C^-1 P g (zero off the loaded set; for a force, with
-/// zero sum over it, as g), and g'z (> 0).
+/// The preconditioned direction z = C^-1 P g (P z, zero off the loaded set, is the direction;
+/// for a force, with zero sum over the loaded set, as g), and g'z = g'P z (> 0).
 fn preconditioned_direction(
     op: &mut FftInfluence,
     problem: &Problem,
@@ -364,12 +433,9 @@ fn preconditioned_direction(
         let z_mean = loaded_mean(z, pressure, loaded);
         z.iter_mut().for_each(|zi| *zi -= z_mean);
     }
-    let mut gz = 0.0;
-    for ((zi, &mi), &pi) in z.iter_mut().zip(masked).zip(pressure) {
-        let v = if pi > 0.0 { *zi } else { 0.0 };
-        *zi = v;
-        gz += mi * v;
-    }
+    // g is zero off the loaded set, so g'z needs no mask; z is masked where it is used (the
+    // direction update).
+    let gz: f64 = masked.iter().zip(z.iter()).map(|(&mi, &zi)| mi * zi).sum();
     if !(gz > 0.0 && gz.is_finite()) {
         return Err(ContactError::Numerical(format!(
             "preconditioned residual g'z = {gz:e} is not positive"
@@ -420,7 +486,7 @@ fn loaded_mean(v: &[f64], pressure: &[f64], loaded: usize) -> f64 {
         / loaded as f64
 }
 
-impl IterationState {
+impl IterationState<'_> {
     /// A projected step emptied the patch (possible for a patch of a few elements, a wheel
     /// barely touching at a flat's edge): for a prescribed approach the interpenetration
     /// shape is a valid start with a non-empty contact (delta > min h here), used once; else
@@ -469,11 +535,24 @@ impl IterationState {
     }
 
     /// p -= tau t on the loaded set, negative results set to zero; unloaded elements with a
-    /// negative gap admitted with p = -tau g (restarting the conjugacy).
-    fn project_step(&mut self, pressure: &mut [f64], t: &[f64], g: &[f64], tau: f64) {
+    /// negative gap admitted with p = -tau g (restarting the conjugacy). In the same pass
+    /// u -= tau A t (A t in `r`), the step's part of the displacement update
+    /// ([`IterationState::sync_displacement`] adds the changed elements' columns).
+    fn project_step(
+        &mut self,
+        pressure: &mut [f64],
+        t: &[f64],
+        g: &[f64],
+        tau: f64,
+        u: &mut [f64],
+        r: &[f64],
+    ) {
         self.restart = false;
         self.changed.clear();
-        for i in 0..pressure.len() {
+        let n = pressure.len();
+        let (t, g, u, r) = (&t[..n], &g[..n], &mut u[..n], &r[..n]);
+        for i in 0..n {
+            u[i] -= tau * r[i];
             let pi = pressure[i];
             if pi > 0.0 {
                 let stepped = pi - tau * t[i];
@@ -491,20 +570,15 @@ impl IterationState {
         }
     }
 
-    /// Bring u = A p up to date after a pressure change: u -= tau A t for a CG step (A t in
-    /// `step`), plus one column per changed element; or mark it for an FFT refresh.
-    fn sync_displacement(&mut self, op: &FftInfluence, u: &mut [f64], step: Option<(f64, &[f64])>) {
+    /// Bring u = A p up to date after a pressure change (the step's u -= tau A t already
+    /// done): one column per changed element; or mark it for an FFT refresh.
+    fn sync_displacement(&mut self, op: &FftInfluence, u: &mut [f64]) {
         self.since_refresh += 1;
         if self.changed.len() > MAX_COLUMN_UPDATES || self.since_refresh >= REFRESH {
             self.u_valid = false;
             return;
         }
-        if let Some((tau, r)) = step {
-            for (ui, &ri) in u.iter_mut().zip(r) {
-                *ui -= tau * ri;
-            }
-        }
-        for &(k, dp) in &self.changed {
+        for &(k, dp) in self.changed.iter() {
             op.add_column(k, dp, u);
         }
     }
@@ -523,4 +597,83 @@ fn rescale_to_sum(pressure: &mut [f64], u: &mut [f64], target: f64) -> Result<()
     pressure.iter_mut().for_each(|p| *p *= factor);
     u.iter_mut().for_each(|ui| *ui *= factor);
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::contact::influence::InfluenceTable;
+
+    /// A pressure field of contact-like shape (an ellipse of positive values, zero outside)
+    /// whose centre and size move with `phase`, in Pa.
+    fn patch(nx: usize, ny: usize, phase: f64) -> Vec<f64> {
+        let (cx, cy) = (0.5 * nx as f64 + 2.0 * phase.sin(), 0.5 * ny as f64);
+        let (ax, ay) = (
+            0.3 * nx as f64 * (1.0 + 0.2 * phase.cos()),
+            0.35 * ny as f64,
+        );
+        (0..nx * ny)
+            .map(|k| {
+                let (x, y) = ((k % nx) as f64 - cx, (k / nx) as f64 - cy);
+                let q = 1.0 - (x / ax).powi(2) - (y / ay).powi(2);
+                1e9 * q.max(0.0).sqrt()
+            })
+            .collect()
+    }
+
+    /// The extrapolated start displacement 2 u_n - u_e + sum_k c_k A e_k equals the FFT
+    /// product A max(0, 2 p_n - p_e) (linearity of A; the clipped elements' columns are the
+    /// tabulated coefficients), and stays within 1e-13 of the largest displacement over
+    /// `MAX_DISPLACEMENT_AGE`-like chains of 8 extrapolations of extrapolations (the rounding
+    /// of the recursion grows at most like k^1.5).
+    #[test]
+    fn extrapolated_start_displacement_is_the_product() {
+        let (nx, ny) = (24, 20);
+        let table = InfluenceTable::new(nx, ny, 0.5e-3, 0.4e-3, 1.15e11);
+        let mut op = FftInfluence::new(&table);
+        let mut ws = CgWorkspace::new();
+        let product = |op: &mut FftInfluence, p: &[f64]| {
+            let mut u = vec![0.0; p.len()];
+            op.apply(p, &mut u);
+            u
+        };
+        let mut p_before = patch(nx, ny, 0.0);
+        let mut p_now = patch(nx, ny, 0.3);
+        let mut u_before = product(&mut op, &p_before);
+        let mut u_now = product(&mut op, &p_now);
+        let mut age = 0;
+        let mut clipped_any = false;
+        for step in 1..=8 {
+            let mut clipped = Vec::new();
+            let p0: Vec<f64> = p_now
+                .iter()
+                .zip(&p_before)
+                .enumerate()
+                .map(|(k, (&pn, &pe))| {
+                    let d = 2.0 * pn - pe;
+                    if d < 0.0 {
+                        clipped.push((k, -d));
+                    }
+                    d.max(0.0)
+                })
+                .collect();
+            clipped_any |= !clipped.is_empty();
+            ws.set_extrapolated_start_displacement(&op, &u_now, &u_before, &clipped, age);
+            assert_eq!(ws.u_age, step);
+            let exact = product(&mut op, &p0);
+            let umax = exact.iter().copied().fold(0.0, f64::max);
+            let err =
+                ws.u.iter()
+                    .zip(&exact)
+                    .map(|(a, b)| (a - b).abs())
+                    .fold(0.0, f64::max);
+            assert!(err < 1e-13 * umax, "step {step}: error {err:e} of {umax:e}");
+            // The next step extrapolates from this start (as a converged solve that moved
+            // no element would leave it).
+            (p_before, p_now) = (p_now, p0);
+            (u_before, u_now) = (u_now, ws.u.clone());
+            age = ws.u_age;
+        }
+        assert!(clipped_any, "the test should exercise clipped columns");
+    }
 }

@@ -122,6 +122,8 @@ pub struct NonHertzSolver {
     h_region: Vec<f64>,
     xs: Vec<f64>,
     ys: Vec<f64>,
+    /// The pressure on its loaded box, for the gap check's direct sums.
+    loaded_block: Vec<f64>,
     workspace: CgWorkspace,
     /// Largest refinement factor along x at a kink (1: none).
     kink_refinement: usize,
@@ -200,6 +202,7 @@ impl NonHertzSolver {
             h_region: Vec::new(),
             xs: Vec::new(),
             ys: Vec::new(),
+            loaded_block: Vec::new(),
             workspace: CgWorkspace::new(),
             kink_refinement,
             kink_ratio_limit: kink::DEFAULT_KINK_RATIO_LIMIT,
@@ -628,6 +631,10 @@ impl NonHertzSolver {
             map_pressure(&region, &self.h_region, &pca, &mut self.h);
             let mut pressure = vec![0.0; pca.elements()];
             if let Some(w) = &attempt.pressure_prev {
+                let op = match self.kind {
+                    SolverKind::Cg => Some(&*self.operators.get((pca.nx, pca.ny))),
+                    SolverKind::ActiveSet => None,
+                };
                 w.start_pressure(
                     &pca,
                     &self.h,
@@ -635,6 +642,7 @@ impl NonHertzSolver {
                     &mut pressure,
                     &mut attempt.earlier,
                     &mut self.workspace,
+                    op,
                 );
             }
             attempt.first_solve = false;
@@ -657,6 +665,7 @@ impl NonHertzSolver {
                 h: self.h.clone(),
                 displacement: (self.kind == SolverKind::Cg)
                     .then(|| self.workspace.displacement_m().to_vec()),
+                displacement_age: self.workspace.displacement_age(),
                 // Set once the step's final state is known (solve_lattice).
                 earlier: None,
             };
@@ -697,6 +706,25 @@ impl NonHertzSolver {
         let delta = state.approach_m;
         let h_min = self.h_region.iter().copied().fold(f64::INFINITY, f64::min);
         let limit = -self.settings.tolerance * (delta - h_min).max(f64::MIN_POSITIVE);
+        // The pressure vanishes outside its loaded box: the sums run over that block alone.
+        // (None: no pressure, u = 0.)
+        let loaded = loaded_box(&state.pca, &state.pressure);
+        self.loaded_block.clear();
+        if let Some(l) = &loaded {
+            let (di, dj) = (
+                (l.i0 - state.pca.i0) as usize,
+                (l.j0 - state.pca.j0) as usize,
+            );
+            for row in state
+                .pressure
+                .chunks_exact(state.pca.nx)
+                .skip(dj)
+                .take(l.ny)
+            {
+                self.loaded_block.extend_from_slice(&row[di..di + l.nx]);
+            }
+        }
+        let block = &self.loaded_block;
         let table = self.operators.full_table(region.nx, region.ny);
         let (mut lo, mut hi) = ((state.pca.i0, state.pca.j0), (state.pca.i0, state.pca.j0));
         hi.0 += state.pca.nx as i64 - 1;
@@ -708,12 +736,9 @@ impl NonHertzSolver {
                 if h - delta >= limit || contains_point(&state.pca, li, lj) {
                     continue;
                 }
-                let u = table.displacement_at_m(
-                    li - state.pca.i0,
-                    lj - state.pca.j0,
-                    state.pca.nx,
-                    &state.pressure,
-                );
+                let u = loaded.map_or(0.0, |l| {
+                    table.displacement_at_m(li - l.i0, lj - l.j0, l.nx, block)
+                });
                 if h + u - delta < limit {
                     found = true;
                     lo = (lo.0.min(li - MARGIN), lo.1.min(lj - MARGIN));

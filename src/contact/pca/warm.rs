@@ -5,7 +5,17 @@ use super::MARGIN;
 use super::lattice::{
     LatticeBox, contains, fit_inside, loaded_box, map_pressure, round_box, widened,
 };
-use crate::contact::cg_fft::CgWorkspace;
+use crate::contact::cg_fft::{CgWorkspace, FftInfluence};
+
+/// Time steps in a row whose start displacement may be extrapolated from the last two
+/// ([`WarmState::start_pressure`]) before one is an FFT product again: each extrapolation
+/// u0 = 2 u_n - u_(n-1) carries the rounding of both, which grows at most like k^1.5 over k
+/// steps (a double root of the recursion), so 8 keep u within ~30 roundings of A p, far below
+/// the 1e-12 the solver's tests ask of it.
+const MAX_DISPLACEMENT_AGE: usize = 8;
+/// More clipped elements (2 p_n - p_(n-1) < 0) than this: the start displacement is an FFT
+/// product instead of column updates.
+const MAX_CLIPPED_COLUMNS: usize = 32;
 
 /// The previous solve's PCA and pressure (the warm start).
 #[derive(Debug, Clone)]
@@ -22,6 +32,9 @@ pub(super) struct WarmState {
     pub(super) h: Vec<f64>,
     /// u = A p on the PCA (CG solver only).
     pub(super) displacement: Option<Vec<f64>>,
+    /// Extrapolations between `displacement` and its last FFT product
+    /// ([`CgWorkspace::displacement_age`]).
+    pub(super) displacement_age: usize,
     /// The final solution for the previous h (the previous time step), for extrapolation.
     pub(super) earlier: Option<EarlierSolution>,
 }
@@ -33,6 +46,9 @@ pub(super) struct EarlierSolution {
     pub(super) pca: LatticeBox,
     /// Its pressure in Pa.
     pub(super) pressure: Vec<f64>,
+    /// Its displacement u = A p on the box (CG solver only), and that one's age
+    /// ([`CgWorkspace::displacement_age`]).
+    pub(super) displacement: Option<(Vec<f64>, usize)>,
 }
 
 /// The box a warm solve works on inside `region` (see the module documentation): the
@@ -56,7 +72,11 @@ impl WarmState {
     /// A p is handed to the CG workspace. A new h (the next time step, `first_solve`): the
     /// linear extrapolation max(0, 2 p_n - p_(n-1)) of the last two steps' solutions (second
     /// order in the time step instead of first), and this state becomes the step's
-    /// `earlier` solution; on the same h the earlier one is kept.
+    /// `earlier` solution; on the same h the earlier one is kept. When both were solved on
+    /// this box (the CG solver, `op` its operator), the start's displacement is extrapolated
+    /// likewise, exactly ([`CgWorkspace::set_extrapolated_start_displacement`]), unless it is
+    /// due for an FFT product ([`MAX_DISPLACEMENT_AGE`]) or too many elements were clipped.
+    #[allow(clippy::too_many_arguments)]
     pub(super) fn start_pressure(
         &self,
         pca: &LatticeBox,
@@ -65,13 +85,14 @@ impl WarmState {
         pressure: &mut [f64],
         earlier: &mut Option<EarlierSolution>,
         workspace: &mut CgWorkspace,
+        op: Option<&FftInfluence>,
     ) {
         map_pressure(&self.pca, &self.pressure, pca, pressure);
         let same_grid = self.pca == *pca && self.h == h;
         if let Some(u) = &self.displacement
             && same_grid
         {
-            workspace.set_start_displacement(u);
+            workspace.set_start_displacement(u, self.displacement_age);
         }
         if !first_solve {
             return;
@@ -81,15 +102,40 @@ impl WarmState {
             return;
         }
         if let Some(e) = &self.earlier {
-            let mut pe = vec![0.0; pca.elements()];
-            map_pressure(&e.pca, &e.pressure, pca, &mut pe);
-            for (p, &pe) in pressure.iter_mut().zip(&pe) {
-                *p = (2.0 * *p - pe).max(0.0);
+            let mut clipped = Vec::new();
+            if e.pca == *pca && self.pca == *pca {
+                for (k, (p, &pe)) in pressure.iter_mut().zip(&e.pressure).enumerate() {
+                    let d = 2.0 * *p - pe;
+                    if d < 0.0 {
+                        clipped.push((k, -d));
+                    }
+                    *p = d.max(0.0);
+                }
+                if let (Some(op), Some(u_now), Some((u_before, age_before))) =
+                    (op, &self.displacement, &e.displacement)
+                {
+                    let age = self.displacement_age.max(*age_before);
+                    if age < MAX_DISPLACEMENT_AGE && clipped.len() <= MAX_CLIPPED_COLUMNS {
+                        workspace.set_extrapolated_start_displacement(
+                            op, u_now, u_before, &clipped, age,
+                        );
+                    }
+                }
+            } else {
+                let mut pe = vec![0.0; pca.elements()];
+                map_pressure(&e.pca, &e.pressure, pca, &mut pe);
+                for (p, &pe) in pressure.iter_mut().zip(&pe) {
+                    *p = (2.0 * *p - pe).max(0.0);
+                }
             }
         }
         *earlier = Some(EarlierSolution {
             pca: self.pca,
             pressure: self.pressure.clone(),
+            displacement: self
+                .displacement
+                .as_ref()
+                .map(|u| (u.clone(), self.displacement_age)),
         });
     }
 }
