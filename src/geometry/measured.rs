@@ -69,6 +69,21 @@ impl ArcWeights {
         inside: false,
     };
 
+    /// The interval strictly between two distinct rows (i0, i1) and the weight w in it, when
+    /// there is one (inside the map, not on a sample): value = (1 - w) r_i0 + w r_i1.
+    #[inline]
+    pub fn interval(self) -> Option<(usize, usize, f64)> {
+        (self.inside && self.i0 != self.i1).then_some((self.i0, self.i1, self.w))
+    }
+
+    /// The weight `ds_m` further along the arc, w + ds / len, if that stays inside the same
+    /// interval (as [`ArcWeights::shifted`]).
+    #[inline]
+    pub fn shifted_weight(self, ds_m: f64) -> Option<f64> {
+        let w = self.w + ds_m / self.len;
+        (0.0..=1.0).contains(&w).then_some(w)
+    }
+
     /// The weights `ds_m` further along the arc if that stays inside the same interval
     /// (strictly between two distinct rows), else `None`.
     #[inline]
@@ -413,6 +428,13 @@ impl SurfaceMap {
             i1: i + 1,
             w: (y_m - ys[i]) / (ys[i + 1] - ys[i]),
         }
+    }
+
+    /// r at sample rows `i0` and `i1` with the line weights `lw` (the two ends of an arc
+    /// interval, [`ArcWeights::interval`]), in m.
+    #[inline]
+    pub fn row_pair(&self, i0: usize, i1: usize, lw: LineWeights) -> (f64, f64) {
+        (self.at_row(i0, lw), self.at_row(i1, lw))
     }
 
     #[inline]

@@ -270,6 +270,48 @@ impl ContactGeometry {
                 0.0
             });
         }
+        if let [map] = maps {
+            // One map (the usual case): the same arithmetic without the loops over maps, and
+            // the two rows of the first evaluation's arc interval reused by the second.
+            for (iy, &y) in ys.iter().enumerate() {
+                let lw = map.line_weights(self.running_line_y_m + y);
+                let base = r - self.wheel_profile.height_m(y);
+                let rail = self.rail_profile.height_m(y);
+                let row = &mut out[iy * xs.len()..(iy + 1) * xs.len()];
+                for (((o, x), a), &f0) in row.iter_mut().zip(&abscissae).zip(&arcs).zip(&flats0) {
+                    let interval = a.interval().map(|(i0, i1, w)| {
+                        let (va, vb) = map.row_pair(i0, i1, lw);
+                        (va, vb, w)
+                    });
+                    let lerp = |va: f64, vb: f64, w: f64| {
+                        if w == 0.0 {
+                            va
+                        } else {
+                            (1.0 - w) * va + w * vb
+                        }
+                    };
+                    let v0 = match interval {
+                        Some((va, vb, w)) => lerp(va, vb, w),
+                        None => map.value_at(*a, lw),
+                    };
+                    let rho0 = base + (f0 + v0);
+                    let theta1 = x.next_angle(rho0);
+                    let ds = r * (theta1 - x.theta0);
+                    let s1 = s_c_m + r * theta1;
+                    let f1 = if has_flats {
+                        self.surface.flats_deviation_m(s1)
+                    } else {
+                        0.0
+                    };
+                    let v1 = match (interval, a.shifted_weight(ds)) {
+                        (Some((va, vb, _)), Some(w1)) => lerp(va, vb, w1),
+                        _ => map.value_with(s1, lw),
+                    };
+                    *o = x.height(r, rho0, theta1, base + (f1 + v1)) + rail;
+                }
+            }
+            return;
+        }
         for (iy, &y) in ys.iter().enumerate() {
             let lws = self.surface.line_weights(self.running_line_y_m + y);
             let base = r - self.wheel_profile.height_m(y);
