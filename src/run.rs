@@ -470,7 +470,85 @@ impl<'a> From<&'a History> for ModelHistory<'a> {
 /// (by default they are computed and no file is touched).
 pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<Results, RunError> {
     options.signal_config(scenario)?;
-    Prepared::new(scenario.clone(), &options.modal_cache)?.run(options, &|_, _| {})
+    PreparedRun::new(scenario.clone(), options)?.run(&|_, _| {})
+}
+
+/// A scenario prepared for one run with `options` ([`Prepared::new`]) whose noise-side stages
+/// were computed during the preparation, beside the modal bases: with `[noise]` enabled the
+/// noise stage (it needs neither basis: from the start) and the flexible wheel's radiation
+/// (as soon as the wheel's basis exists). The time loops then have the pool to themselves.
+/// [`PreparedRun::run`] gives the results of [`Prepared::run`] bit for bit (the same
+/// computations, only scheduled earlier): [`run`] and the command line's cold run use it.
+pub struct PreparedRun {
+    prepared: Prepared,
+    options: RunOptions,
+    noise: EarlyNoise,
+}
+
+/// The noise stage and the wheel's radiation computed with the preparation, and their times
+/// in s.
+struct EarlyNoise {
+    stage: Option<NoiseStage>,
+    stage_s: f64,
+    radiation: Option<(WheelRadiation, CacheStatus)>,
+    radiation_s: f64,
+}
+
+impl PreparedRun {
+    /// Prepare `scenario` for a run with `options` (the modal cache, the models) and compute
+    /// its noise stage and the wheel's radiation beside the bases
+    /// ([`Prepared::new_beside`]). The errors are those of [`Prepared::new`] first, then
+    /// those of the noise stage and of the radiation (each naming its stage), before any
+    /// time loop.
+    pub fn new(scenario: Scenario, options: &RunOptions) -> Result<Self, RunError> {
+        // The jobs read the scenario only after the preparation's checks passed.
+        let s = scenario.clone();
+        let cache = &options.modal_cache;
+        let (prepared, (radiation, radiation_s), (stage, stage_s)) = Prepared::new_beside(
+            scenario,
+            cache,
+            |wheel| {
+                let t = Instant::now();
+                let dir = cache.directory(&s.modes);
+                let radiation = wheel
+                    .filter(|_| s.noise.enabled)
+                    .map(|w| wheel_radiation(w.basis(), &noise_params(&s), dir.as_deref()))
+                    .transpose();
+                (radiation, t.elapsed().as_secs_f64())
+            },
+            || {
+                let t = Instant::now();
+                let stage = s.noise.enabled.then(|| noise_stage(&s, cache)).transpose();
+                (stage, t.elapsed().as_secs_f64())
+            },
+        )?;
+        Ok(Self {
+            prepared,
+            options: options.clone(),
+            noise: EarlyNoise {
+                stage: stage?,
+                stage_s,
+                radiation: radiation?,
+                radiation_s,
+            },
+        })
+    }
+
+    /// The preparation (layout, warnings, stages).
+    pub fn prepared(&self) -> &Prepared {
+        &self.prepared
+    }
+
+    /// Run and analyse the models of the options given to [`PreparedRun::new`];
+    /// `progress(model, step)` is called as the time loops advance. The results are those of
+    /// [`Prepared::run`] with the same options, bit for bit.
+    pub fn run(
+        &self,
+        progress: &(dyn Fn(ContactModel, usize) + Sync),
+    ) -> Result<Results, RunError> {
+        self.prepared
+            .run_with(&self.options, None, None, Some(&self.noise), progress)
+    }
 }
 
 /// The pass-by cases of `list` (force over `window`), or `None` when a model has no noise
@@ -513,7 +591,7 @@ impl Prepared {
         options: &RunOptions,
         progress: &(dyn Fn(ContactModel, usize) + Sync),
     ) -> Result<Results, RunError> {
-        self.run_with(options, None, None, progress)
+        self.run_with(options, None, None, None, progress)
     }
 
     /// [`Prepared::run`] on a residual-flexibility path built before over a range
@@ -525,7 +603,7 @@ impl Prepared {
         options: &RunOptions,
         progress: &(dyn Fn(ContactModel, usize) + Sync),
     ) -> Result<Results, RunError> {
-        self.run_with(options, Some((path, path_range_m)), None, progress)
+        self.run_with(options, Some((path, path_range_m)), None, None, progress)
     }
 
     /// [`Prepared::run_on`] with a noise stage built before and shared by several runs:
@@ -546,7 +624,13 @@ impl Prepared {
         if self.scenario().noise.enabled && *noise.spec() != noise_spec(self.scenario()) {
             return Err(RunError::NoiseStageMismatch);
         }
-        self.run_with(options, Some((path, path_range_m)), Some(noise), progress)
+        self.run_with(
+            options,
+            Some((path, path_range_m)),
+            Some(noise),
+            None,
+            progress,
+        )
     }
 
     fn run_with(
@@ -554,6 +638,7 @@ impl Prepared {
         options: &RunOptions,
         path: Option<(&TrackPath, (f64, f64))>,
         shared_noise: Option<&NoiseStage>,
+        early: Option<&EarlyNoise>,
         progress: &(dyn Fn(ContactModel, usize) + Sync),
     ) -> Result<Results, RunError> {
         let signal = options.signal_config(self.scenario())?;
@@ -577,23 +662,28 @@ impl Prepared {
                 )
             }
         };
-        let build_stage = s.noise.enabled && shared_noise.is_none();
+        let build_stage = s.noise.enabled && shared_noise.is_none() && early.is_none();
         let sim = self.simulate_with_stages(
             path,
             range,
             &options.models,
-            build_stage,
+            (build_stage, early.is_none()),
             progress,
             options,
         )?;
         let mut timings = sim.timings;
         timings.path_s = path_s;
-        let stage = match shared_noise {
-            Some(st) if s.noise.enabled => Some(st),
+        let stage = match (shared_noise, early) {
+            (Some(st), _) if s.noise.enabled => Some(st),
+            (_, Some(e)) => e.stage.as_ref(),
             _ => sim.noise_stage.as_ref(),
         };
+        let (radiation_entry, stage_s, radiation_s) = match early {
+            Some(e) => (e.radiation.as_ref(), e.stage_s, e.radiation_s),
+            None => (sim.radiation.as_ref(), sim.noise_stage_s, sim.radiation_s),
+        };
         let t_noise = Instant::now();
-        let radiation = sim.radiation.as_ref().map(|(r, _)| r);
+        let radiation = radiation_entry.map(|(r, _)| r);
         let analysis = Analysis::new(self, &window, &signal, stage, radiation);
         // The analyses of the models and of their baselines are independent: all of them in
         // parallel (each one's arithmetic is serial, so the results do not depend on the
@@ -616,7 +706,7 @@ impl Prepared {
         let baseline = baseline?;
         let roughness = self.roughness_info(stage, models.first(), &window)?;
         if stage.is_some() {
-            timings.noise_s = sim.noise_stage_s + sim.radiation_s + t_noise.elapsed().as_secs_f64();
+            timings.noise_s = stage_s + radiation_s + t_noise.elapsed().as_secs_f64();
         }
         let comparison = options
             .measured
@@ -646,7 +736,7 @@ impl Prepared {
                 field_track_length_m: st.track_length_m,
                 field_track_dofs: st.track_dofs,
             }),
-            wheel_radiation_cache: sim.radiation.as_ref().map(|(_, c)| c.clone()),
+            wheel_radiation_cache: radiation_entry.map(|(_, c)| c.clone()),
             noise_stage_cache: stage.map(|st| st.cache_status().clone()),
             roughness,
             passby: None,
@@ -677,8 +767,9 @@ impl Prepared {
     }
 
     /// The time loops of `models` on `path`, and beside them (on the core the shorter model
-    /// leaves free) the noise stage when `build_stage` (the field track's forced response does
-    /// not depend on the contact force) and the rolling-noise baseline with `noise.baseline`
+    /// leaves free) the noise stage when `stages.0` (the field track's forced response does
+    /// not depend on the contact force), the flexible wheel's radiation when `stages.1` and
+    /// `[noise]` is enabled, and the rolling-noise baseline with `noise.baseline`
     /// (the same track stage, a smooth wheel, the same rail roughness: the same layout,
     /// spectrum and seed realise the same profile).
     fn simulate_with_stages(
@@ -686,7 +777,7 @@ impl Prepared {
         path: &TrackPath,
         range: (f64, f64),
         models: &[ContactModel],
-        build_stage: bool,
+        (build_stage, build_radiation): (bool, bool),
         progress: &(dyn Fn(ContactModel, usize) + Sync),
         options: &RunOptions,
     ) -> Result<Simulated, RunError> {
@@ -711,7 +802,7 @@ impl Prepared {
                         let dir = options.modal_cache.directory(&s.modes);
                         let radiation = self
                             .wheel_stage()
-                            .filter(|_| s.noise.enabled)
+                            .filter(|_| s.noise.enabled && build_radiation)
                             .map(|w| wheel_radiation(w.basis(), &noise_params(s), dir.as_deref()))
                             .transpose();
                         ((stage, stage_s), (radiation, t.elapsed().as_secs_f64()))

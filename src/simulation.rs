@@ -542,21 +542,51 @@ impl Prepared {
     /// The checks come first ([`preflight`]), then the geometry (milliseconds: a surface that
     /// does not fit the wheel is found before the modal basis is computed), then the track.
     pub fn new(scenario: Scenario, cache: &ModalCache) -> Result<Self, SimulationError> {
+        Self::new_beside(scenario, cache, |_| (), || ()).map(|(p, (), ())| p)
+    }
+
+    /// [`Prepared::new`] with two more jobs on the same pool: `after_wheel` as soon as the
+    /// flexible wheel's stage exists (its argument; `None` for the rigid wheel) and `beside`
+    /// from the start, both beside the track's modal basis (a caller's stages that need the
+    /// wheel's basis or nothing of the preparation, e.g. the wheel's radiation and the noise
+    /// stage). Returns the preparation and the two jobs' results; on an error of the
+    /// preparation (the checks, the geometry, a basis) that error, whatever the jobs
+    /// returned, and `after_wheel` does not run when the wheel's stage fails.
+    pub fn new_beside<A: Send, B: Send>(
+        scenario: Scenario,
+        cache: &ModalCache,
+        after_wheel: impl FnOnce(Option<&WheelStage>) -> A + Send,
+        beside: impl FnOnce() -> B + Send,
+    ) -> Result<(Self, A, B), SimulationError> {
         let warnings = preflight(&scenario)?;
         let geometry = Arc::new(GeometryStage::new(&scenario)?);
         let roughness = load::rail_roughness(&scenario)?;
-        // The track's and the wheel's modal bases are independent: computed side by side.
-        let (stage, wheel) = rayon::join(
+        // The track's and the wheel's modal bases are independent: computed side by side,
+        // `beside` with them. The track's (one long serial job) is queued first, so that an
+        // idle thread takes it at once; this thread runs the wheel's and `after_wheel`, then
+        // `beside` unless an idle thread took it.
+        let ((wheel, beside), stage) = rayon::join(
+            || {
+                rayon::join(
+                    || {
+                        WheelStage::new(&scenario, cache).map(|w| {
+                            let after = after_wheel(w.as_ref());
+                            (w, after)
+                        })
+                    },
+                    beside,
+                )
+            },
             || TrackStage::new(&scenario, cache),
-            || WheelStage::new(&scenario, cache),
         );
-        let (stage, wheel) = (Arc::new(stage?), wheel?.map(Arc::new));
+        let (stage, (wheel, after)) = (stage?, wheel?);
+        let (stage, wheel) = (Arc::new(stage), wheel.map(Arc::new));
         let mut p = Self::assemble(scenario, stage, geometry, wheel, roughness, warnings)?;
         p.timings.geometry_s = p.geometry.seconds;
         p.timings.track_assembly_s = p.stage.assembly_s;
         p.timings.modal_basis_s = p.stage.basis_s;
         p.timings.wheel_modes_s = p.wheel.as_ref().map_or(0.0, |w| w.seconds);
-        Ok(p)
+        Ok((p, after, beside))
     }
 
     /// Like [`Prepared::new`] on a track stage built before (shared, e.g. by the cases of a

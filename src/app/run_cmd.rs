@@ -13,9 +13,9 @@ use crate::output::roughness_plots::write_roughness_files;
 pub use crate::output::summary::SUMMARY_FILE;
 use crate::output::summary::{OutputTimes, Summary};
 use crate::output::tables::{write_acceleration, write_contact_force};
-use crate::run::{Results, RunOptions};
+use crate::run::{PreparedRun, Results, RunOptions};
 use crate::signal::{MeasuredSpectrum, ModelHistory, ModelSpectra};
-use crate::simulation::{ContactModel, Prepared};
+use crate::simulation::ContactModel;
 use crate::track::ModalCache;
 use anyhow::{Context, Result};
 use indicatif::{MultiProgress, ProgressBar, ProgressStyle};
@@ -86,14 +86,14 @@ pub fn run(cmd: &RunCommand) -> Result<String> {
     for note in scenario.slow_stage_notes() {
         eprintln!("note: {note}");
     }
-    let prepared =
-        Prepared::new(scenario, &options.modal_cache).context("preparing the simulation")?;
-    for w in prepared.warnings() {
+    // The noise stage and the wheel's radiation are computed with the modal bases.
+    let prepared = PreparedRun::new(scenario, &options).context("preparing the simulation")?;
+    for w in prepared.prepared().warnings() {
         eprintln!("warning: {w}");
     }
-    let steps = prepared.layout().steps;
+    let steps = prepared.prepared().layout().steps;
     let (_multi, bars) = progress_bars(&options.models, steps);
-    let results = prepared.run(&options, &|model, n| {
+    let results = prepared.run(&|model, n| {
         // Every 256 steps, and the last one, so that a finished model's bar shows 100 %
         // while the other model still runs.
         if (n % 256 == 0 || n >= steps)
