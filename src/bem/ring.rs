@@ -120,6 +120,9 @@ pub(crate) struct RingAcc {
     fh0: Vec<f64>,
     /// The rules built so far (lookup only: the order of insertion does not matter).
     rules: HashMap<RuleKey, ThetaRule>,
+    /// Whether the CPU has AVX2 (detected once, here, not at every pair).
+    #[cfg(target_arch = "x86_64")]
+    avx2: bool,
 }
 
 impl RingAcc {
@@ -137,6 +140,8 @@ impl RingAcc {
             fh_im: Vec::new(),
             fh0: Vec::new(),
             rules: HashMap::new(),
+            #[cfg(target_arch = "x86_64")]
+            avx2: std::is_x86_feature_detected!("avx2"),
         }
     }
 }
@@ -215,14 +220,15 @@ pub(crate) struct Pair {
 
 /// Compute the ring kernels of `pair` at wavenumber `k` into `acc` (overwritten).
 ///
-/// On an x86-64 CPU with AVX2 the same code runs compiled for it (four lanes instead of
-/// SSE2's two in the sampling and projection loops). Rust never fuses a multiply and an add,
+/// On an x86-64 CPU with AVX2 (detected when `acc` was made) the same code runs compiled
+/// for it (four lanes instead of SSE2's two in the sampling and projection loops). Rust
+/// never fuses a multiply and an add,
 /// so every lane performs the same IEEE operations in the same order as the SSE2 build: the
 /// kernels are bit-identical either way (unit test).
 pub(crate) fn ring_kernels(pair: Pair, k: f64, acc: &mut RingAcc) {
     #[cfg(target_arch = "x86_64")]
-    if std::is_x86_feature_detected!("avx2") {
-        // SAFETY: the CPU supports AVX2 (checked just above).
+    if acc.avx2 {
+        // SAFETY: the CPU supports AVX2 (detected by `RingAcc::new`).
         unsafe { ring_kernels_avx2(pair, k, acc) };
         return;
     }
@@ -394,18 +400,20 @@ const LANES: usize = 4;
 fn project(fgr: &[f64], fgi: &[f64], fhr: &[f64], fhi: &[f64], c: &[f64]) -> [f64; 4] {
     let mut s = [[0.0f64; LANES]; 4];
     let m = c.len();
-    let (fgr, fgi, fhr, fhi) = (&fgr[..m], &fgi[..m], &fhr[..m], &fhi[..m]);
+    let f = [&fgr[..m], &fgi[..m], &fhr[..m], &fhi[..m]];
     let blocks = m / LANES;
     for j in 0..blocks {
-        for l in 0..LANES {
-            let i = LANES * j + l;
-            let cj = c[i];
-            s[0][l] += fgr[i] * cj;
-            s[1][l] += fgi[i] * cj;
-            s[2][l] += fhr[i] * cj;
-            s[3][l] += fhi[i] * cj;
+        let i0 = LANES * j;
+        let cj = &c[i0..i0 + LANES];
+        // One kernel at a time over the lanes: each sum is one vertical vector operation.
+        for q in 0..4 {
+            let fq = &f[q][i0..i0 + LANES];
+            for l in 0..LANES {
+                s[q][l] += fq[l] * cj[l];
+            }
         }
     }
+    let (fgr, fgi, fhr, fhi) = (f[0], f[1], f[2], f[3]);
     let mut out = s.map(lane_sum);
     for i in blocks * LANES..m {
         out[0] += fgr[i] * c[i];
@@ -439,19 +447,23 @@ fn project_two(
     let mut s = [[0.0f64; LANES]; 4];
     let mut t = [[0.0f64; LANES]; 4];
     let m = c.len();
-    let (fgr, fgi, fhr, fhi, e) = (&fgr[..m], &fgi[..m], &fhr[..m], &fhi[..m], &e[..m]);
+    let fs = [&fgr[..m], &fgi[..m], &fhr[..m], &fhi[..m]];
+    let e = &e[..m];
     let blocks = m / LANES;
     for j in 0..blocks {
-        for l in 0..LANES {
-            let i = LANES * j + l;
-            let (cj, ej) = (c[i], e[i]);
-            let f = [fgr[i], fgi[i], fhr[i], fhi[i]];
-            for q in 0..4 {
-                s[q][l] += f[q] * cj;
-                t[q][l] += f[q] * ej;
+        let i0 = LANES * j;
+        let (cj, ej) = (&c[i0..i0 + LANES], &e[i0..i0 + LANES]);
+        // One kernel at a time over the lanes: each sum is one vertical vector operation
+        // (eight accumulators, the kernel's samples loaded once for both rows).
+        for q in 0..4 {
+            let fq = &fs[q][i0..i0 + LANES];
+            for l in 0..LANES {
+                s[q][l] += fq[l] * cj[l];
+                t[q][l] += fq[l] * ej[l];
             }
         }
     }
+    let (fgr, fgi, fhr, fhi) = (fs[0], fs[1], fs[2], fs[3]);
     let mut out = [s.map(lane_sum), t.map(lane_sum)];
     for i in blocks * LANES..m {
         let f = [fgr[i], fgi[i], fhr[i], fhi[i]];
@@ -506,6 +518,54 @@ mod tests {
             }
         }
         acc
+    }
+
+    /// One sum of [`project`]'s order, written out: lane l sums the samples j = LANES i + l
+    /// in order, the lanes are added in order, then the remainder in order.
+    fn lane_order_sum(f: &[f64], c: &[f64]) -> f64 {
+        let blocks = c.len() / LANES;
+        let mut total = 0.0;
+        for l in 0..LANES {
+            let mut lane = 0.0;
+            for i in 0..blocks {
+                lane += f[LANES * i + l] * c[LANES * i + l];
+            }
+            total += lane;
+        }
+        for i in blocks * LANES..c.len() {
+            total += f[i] * c[i];
+        }
+        total
+    }
+
+    #[test]
+    fn projections_sum_in_the_documented_order_bit_for_bit() {
+        // Sample counts with every remainder modulo LANES, values of mixed signs and
+        // magnitudes (a fixed pseudo-random sequence), in the build the kernels use.
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        for m in [1, 3, 4, 5, 8, 13, 64, 131] {
+            let mut v = || {
+                (0..m)
+                    .map(|j| next() * 10f64.powi(j % 7 - 3))
+                    .collect::<Vec<_>>()
+            };
+            let f = [v(), v(), v(), v()];
+            let (c, e) = (v(), v());
+            let one = project(&f[0], &f[1], &f[2], &f[3], &c);
+            let [pc, pe] = project_two(&f[0], &f[1], &f[2], &f[3], &c, &e);
+            for q in 0..4 {
+                let (rc, re) = (lane_order_sum(&f[q], &c), lane_order_sum(&f[q], &e));
+                assert_eq!(one[q].to_bits(), rc.to_bits(), "m={m} q={q}");
+                assert_eq!(pc[q].to_bits(), rc.to_bits(), "m={m} q={q}");
+                assert_eq!(pe[q].to_bits(), re.to_bits(), "m={m} q={q}");
+            }
+        }
     }
 
     #[test]
