@@ -44,8 +44,8 @@ use crate::track::TrackModel;
 use crate::track::assembly::RailPoint;
 use crate::track::receptance::solve_in_place;
 use faer::sparse::linalg::SupernodalThreshold;
-use faer::sparse::linalg::lu::{LuSymbolicParams, factorize_symbolic_lu};
-use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
+use faer::sparse::linalg::lu::{LuSymbolicParams, SymbolicLu, factorize_symbolic_lu};
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMat, SymbolicSparseColMatRef};
 use faer::{Mat, c64};
 use rayon::prelude::*;
 use rustfft::Fft;
@@ -920,7 +920,9 @@ fn minus_y_x_inv(y: Mat2, x: Mat2) -> Mat2 {
 ///
 /// `reduce(f, full, zone)` gets the n_dof x 5 full solutions and the zone DOFs x P ones.
 /// Cost: one LU of the track and five substitutions, one small LU and P small substitutions
-/// per frequency, instead of P substitutions of the whole track.
+/// per frequency, instead of P substitutions of the whole track. The symbolic
+/// factorisations (and everything else that does not depend on the frequency) are made
+/// once, before the frequencies.
 pub fn condensed_responses<T, R>(
     track: &TrackModel,
     geometry: &MovingGeometry,
@@ -932,118 +934,240 @@ where
     T: Send,
     R: Fn(f64, &Mat<c64>, &Mat<c64>) -> Result<T, NoiseError> + Sync,
 {
-    let singular = |e: String| NoiseError::Track(crate::track::TrackError::Singular(e));
-    let (pattern, [m, c, kr, ks]) = track.pattern_values();
-    let pat = pattern.as_ref();
-    let (i0, i1) = geometry.zone_dofs();
-    let nz = i1 - i0 + 1;
-    let n = track.n_dof();
-    // The zone block's pattern and where its values come from.
-    let mut col_ptr = vec![0usize];
-    let mut row_idx = Vec::new();
-    let mut src = Vec::new();
-    for col in i0..=i1 {
-        for idx in pat.col_range(col) {
-            let r = pat.row_idx()[idx];
-            if (i0..=i1).contains(&r) {
-                row_idx.push(r - i0);
-                src.push(idx);
-            }
-        }
-        col_ptr.push(row_idx.len());
-    }
-    let local_index = |r: usize, c: usize| -> Option<usize> {
-        (col_ptr[c]..col_ptr[c + 1]).find(|&k| row_idx[k] == r)
-    };
-    let corner = |first: usize| -> Option<[[usize; 2]; 2]> {
-        Some([
-            [local_index(first, first)?, local_index(first, first + 1)?],
-            [
-                local_index(first + 1, first)?,
-                local_index(first + 1, first + 1)?,
-            ],
-        ])
-    };
-    let (Some(corner_l), Some(corner_r)) = (corner(0), corner(nz - 2)) else {
-        return Err(NoiseError::UncoupledBoundary);
-    };
-    // Couplings of the boundary DOFs to their side (D symmetric: column entries).
-    let coupling = |col: usize, left: bool| -> Vec<(usize, usize)> {
-        pat.col_range(col)
-            .map(|idx| (pat.row_idx()[idx], idx))
-            .filter(|&(r, _)| if left { r < i0 } else { r > i1 })
-            .collect()
-    };
-    let bl = [coupling(i0, true), coupling(i0 + 1, true)];
-    let br = [coupling(i1 - 1, false), coupling(i1, false)];
-    let zone_pattern = SymbolicSparseColMat::new_checked(nz, nz, col_ptr, None, row_idx);
-    let params = LuSymbolicParams {
-        supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SIMPLICIAL,
-        ..Default::default()
-    };
-    let sym_full = factorize_symbolic_lu(pat, params)
-        .map_err(|e| singular(format!("symbolic LU of D(omega): {e:?}")))?;
-    let sym_zone = factorize_symbolic_lu(zone_pattern.as_ref(), params)
-        .map_err(|e| singular(format!("symbolic LU of the zone block: {e:?}")))?;
-    let mut rhs0 = Mat::<c64>::zeros(n, 5);
-    let fixed = track.rail_point(fixed_x_m);
-    for i in 0..4 {
-        rhs0[(fixed.dofs[i], 0)] += c64::new(fixed.weights[i], 0.0);
-    }
-    for (col, dof) in [i0, i0 + 1, i1 - 1, i1].into_iter().enumerate() {
-        rhs0[(dof, col + 1)] = c64::new(1.0, 0.0);
-    }
-    let np = geometry.n_loads();
-    let mut zrhs0 = Mat::<c64>::zeros(nz, np);
-    for (p, forces) in geometry.zone_forces.iter().enumerate() {
-        for &(d, w) in forces {
-            zrhs0[(d, p)] += c64::new(w, 0.0);
-        }
-    }
-    let eta = track.rail_loss_factor();
+    let condensation = Condensation::new(track, geometry, fixed_x_m)?;
     freqs_hz
         .par_iter()
         .map(|&f| {
-            let w = 2.0 * std::f64::consts::PI * f;
-            let vals: Vec<c64> = (0..m.len())
-                .map(|i| c64::new(kr[i] + ks[i] - w * w * m[i], eta * kr[i] + w * c[i]))
-                .collect();
-            let mut full = rhs0.clone();
-            solve_in_place(&sym_full, SparseColMatRef::new(pat, &vals), &mut full)
-                .map_err(|e| singular(format!("D(omega) at {f} Hz: {e}")))?;
-            let impedance = |couple: &[Vec<(usize, usize)>; 2], first: usize, col: usize| {
-                let mut y = [[c64::new(0.0, 0.0); 2]; 2];
-                let mut x = [[c64::new(0.0, 0.0); 2]; 2];
-                for a in 0..2 {
-                    for b in 0..2 {
-                        x[a][b] = full[(first + a, col + b)];
-                        y[a][b] = couple[a]
-                            .iter()
-                            .map(|&(r, idx)| vals[idx] * full[(r, col + b)])
-                            .sum();
-                    }
-                }
-                minus_y_x_inv(y, x)
-            };
-            let s_l = impedance(&bl, i0, 1);
-            let s_r = impedance(&br, i1 - 1, 3);
-            let mut zv: Vec<c64> = src.iter().map(|&i| vals[i]).collect();
-            for a in 0..2 {
-                for b in 0..2 {
-                    zv[corner_l[a][b]] -= s_l[a][b];
-                    zv[corner_r[a][b]] -= s_r[a][b];
-                }
-            }
-            let mut zone = zrhs0.clone();
-            solve_in_place(
-                &sym_zone,
-                SparseColMatRef::new(zone_pattern.as_ref(), &zv),
-                &mut zone,
-            )
-            .map_err(|e| singular(format!("condensed zone at {f} Hz: {e}")))?;
+            let (full, zone) = condensation.solve(f)?;
             reduce(f, &full, &zone)
         })
         .collect()
+}
+
+/// A singular (or unfactorisable) dynamic stiffness, described by `what`.
+fn singular(what: String) -> NoiseError {
+    NoiseError::Track(crate::track::TrackError::Singular(what))
+}
+
+/// The zone block D_zz of the track's pattern (zone DOFs i0..=i1): its own pattern, where
+/// each of its values sits in the track's value array, and the entries of its two 2 x 2
+/// boundary corners (where -S_L and -S_R are added).
+struct ZoneBlock {
+    pattern: SymbolicSparseColMat<usize>,
+    /// Index in the track's values of each zone value.
+    source: Vec<usize>,
+    /// Indices in the zone's values of the left and right corners, [a][b] = (first + a,
+    /// first + b).
+    corners: [[[usize; 2]; 2]; 2],
+}
+
+impl ZoneBlock {
+    /// The block of `pat` on rows and columns i0..=i1; an error when a boundary corner is
+    /// not in the pattern (a side not coupled to the zone).
+    fn new(
+        pat: SymbolicSparseColMatRef<'_, usize>,
+        i0: usize,
+        i1: usize,
+    ) -> Result<Self, NoiseError> {
+        let nz = i1 - i0 + 1;
+        let mut col_ptr = vec![0usize];
+        let mut row_idx = Vec::new();
+        let mut source = Vec::new();
+        for col in i0..=i1 {
+            for idx in pat.col_range(col) {
+                let r = pat.row_idx()[idx];
+                if (i0..=i1).contains(&r) {
+                    row_idx.push(r - i0);
+                    source.push(idx);
+                }
+            }
+            col_ptr.push(row_idx.len());
+        }
+        let local_index = |r: usize, c: usize| -> Option<usize> {
+            (col_ptr[c]..col_ptr[c + 1]).find(|&k| row_idx[k] == r)
+        };
+        let corner = |first: usize| -> Option<[[usize; 2]; 2]> {
+            Some([
+                [local_index(first, first)?, local_index(first, first + 1)?],
+                [
+                    local_index(first + 1, first)?,
+                    local_index(first + 1, first + 1)?,
+                ],
+            ])
+        };
+        let (Some(corner_l), Some(corner_r)) = (corner(0), corner(nz - 2)) else {
+            return Err(NoiseError::UncoupledBoundary);
+        };
+        Ok(Self {
+            pattern: SymbolicSparseColMat::new_checked(nz, nz, col_ptr, None, row_idx),
+            source,
+            corners: [corner_l, corner_r],
+        })
+    }
+
+    /// The zone values D_zz - S_L - S_R from the track's values `vals`.
+    fn values(&self, vals: &[c64], s_l: &Mat2, s_r: &Mat2) -> Vec<c64> {
+        let mut zv: Vec<c64> = self.source.iter().map(|&i| vals[i]).collect();
+        let [corner_l, corner_r] = &self.corners;
+        for a in 0..2 {
+            for b in 0..2 {
+                zv[corner_l[a][b]] -= s_l[a][b];
+                zv[corner_r[a][b]] -= s_r[a][b];
+            }
+        }
+        zv
+    }
+}
+
+/// Couplings (row, index in the track's values) of the boundary DOF `col` to its side: the
+/// rows before i0 (`left`) or after i1 (D symmetric: column entries).
+fn side_coupling(
+    pat: SymbolicSparseColMatRef<'_, usize>,
+    col: usize,
+    (i0, i1): (usize, usize),
+    left: bool,
+) -> Vec<(usize, usize)> {
+    pat.col_range(col)
+        .map(|idx| (pat.row_idx()[idx], idx))
+        .filter(|&(r, _)| if left { r < i0 } else { r > i1 })
+        .collect()
+}
+
+/// Everything of [`condensed_responses`] that does not depend on the frequency: the track's
+/// pattern and matrices, the symbolic LUs of the track and of the zone, the couplings of the
+/// boundary DOFs and the unit loads.
+struct Condensation<'a> {
+    pattern: SymbolicSparseColMatRef<'a, usize>,
+    /// Mass, damping, rail stiffness and support stiffness values on `pattern`.
+    matrices: [&'a [f64]; 4],
+    rail_loss_factor: f64,
+    zone_dofs: (usize, usize),
+    zone: ZoneBlock,
+    /// Couplings of the left boundary's two DOFs (i0, i0 + 1) and of the right's (i1 - 1,
+    /// i1).
+    couplings: [[Vec<(usize, usize)>; 2]; 2],
+    sym_full: SymbolicLu<usize>,
+    sym_zone: SymbolicLu<usize>,
+    /// The five unit loads on the track (column 0 at `fixed_x_m`, then the boundary DOFs).
+    full_rhs: Mat<c64>,
+    /// The P unit loads on the zone.
+    zone_rhs: Mat<c64>,
+}
+
+impl<'a> Condensation<'a> {
+    fn new(
+        track: &'a TrackModel,
+        geometry: &MovingGeometry,
+        fixed_x_m: f64,
+    ) -> Result<Self, NoiseError> {
+        let (pattern, matrices) = track.pattern_values();
+        let pattern = pattern.as_ref();
+        let (i0, i1) = geometry.zone_dofs();
+        let zone = ZoneBlock::new(pattern, i0, i1)?;
+        let couplings = [
+            [
+                side_coupling(pattern, i0, (i0, i1), true),
+                side_coupling(pattern, i0 + 1, (i0, i1), true),
+            ],
+            [
+                side_coupling(pattern, i1 - 1, (i0, i1), false),
+                side_coupling(pattern, i1, (i0, i1), false),
+            ],
+        ];
+        let params = LuSymbolicParams {
+            supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SIMPLICIAL,
+            ..Default::default()
+        };
+        let sym_full = factorize_symbolic_lu(pattern, params)
+            .map_err(|e| singular(format!("symbolic LU of D(omega): {e:?}")))?;
+        let sym_zone = factorize_symbolic_lu(zone.pattern.as_ref(), params)
+            .map_err(|e| singular(format!("symbolic LU of the zone block: {e:?}")))?;
+        let mut full_rhs = Mat::<c64>::zeros(track.n_dof(), 5);
+        let fixed = track.rail_point(fixed_x_m);
+        for i in 0..4 {
+            full_rhs[(fixed.dofs[i], 0)] += c64::new(fixed.weights[i], 0.0);
+        }
+        for (col, dof) in [i0, i0 + 1, i1 - 1, i1].into_iter().enumerate() {
+            full_rhs[(dof, col + 1)] = c64::new(1.0, 0.0);
+        }
+        let mut zone_rhs = Mat::<c64>::zeros(i1 - i0 + 1, geometry.n_loads());
+        for (p, forces) in geometry.zone_forces.iter().enumerate() {
+            for &(d, w) in forces {
+                zone_rhs[(d, p)] += c64::new(w, 0.0);
+            }
+        }
+        Ok(Self {
+            pattern,
+            matrices,
+            rail_loss_factor: track.rail_loss_factor(),
+            zone_dofs: (i0, i1),
+            zone,
+            couplings,
+            sym_full,
+            sym_zone,
+            full_rhs,
+            zone_rhs,
+        })
+    }
+
+    /// D(omega) = K_r (1 + i eta) + K_s + i omega C - omega^2 M on the track's pattern.
+    fn dynamic_stiffness(&self, f_hz: f64) -> Vec<c64> {
+        let w = 2.0 * std::f64::consts::PI * f_hz;
+        let [m, c, kr, ks] = self.matrices;
+        let eta = self.rail_loss_factor;
+        (0..m.len())
+            .map(|i| c64::new(kr[i] + ks[i] - w * w * m[i], eta * kr[i] + w * c[i]))
+            .collect()
+    }
+
+    /// The full solutions (n_dof x 5) and the zone's (zone DOFs x P) at `f_hz`.
+    fn solve(&self, f_hz: f64) -> Result<(Mat<c64>, Mat<c64>), NoiseError> {
+        let vals = self.dynamic_stiffness(f_hz);
+        let mut full = self.full_rhs.clone();
+        solve_in_place(
+            &self.sym_full,
+            SparseColMatRef::new(self.pattern, &vals),
+            &mut full,
+        )
+        .map_err(|e| singular(format!("D(omega) at {f_hz} Hz: {e}")))?;
+        let (i0, i1) = self.zone_dofs;
+        let [left, right] = &self.couplings;
+        let s_l = side_impedance(&vals, &full, left, i0, 1);
+        let s_r = side_impedance(&vals, &full, right, i1 - 1, 3);
+        let zv = self.zone.values(&vals, &s_l, &s_r);
+        let mut zone = self.zone_rhs.clone();
+        solve_in_place(
+            &self.sym_zone,
+            SparseColMatRef::new(self.zone.pattern.as_ref(), &zv),
+            &mut zone,
+        )
+        .map_err(|e| singular(format!("condensed zone at {f_hz} Hz: {e}")))?;
+        Ok((full, zone))
+    }
+}
+
+/// One side's boundary impedance S = -Y X^{-1} (step 2 of [`condensed_responses`]): X the
+/// boundary DOFs `first`, `first + 1` of the basis solutions in columns `col`, `col + 1` of
+/// `full`, Y their couplings `couple` to the side applied to the same solutions.
+fn side_impedance(
+    vals: &[c64],
+    full: &Mat<c64>,
+    couple: &[Vec<(usize, usize)>; 2],
+    first: usize,
+    col: usize,
+) -> Mat2 {
+    let mut y = [[c64::new(0.0, 0.0); 2]; 2];
+    let mut x = [[c64::new(0.0, 0.0); 2]; 2];
+    for a in 0..2 {
+        for b in 0..2 {
+            x[a][b] = full[(first + a, col + b)];
+            y[a][b] = couple[a]
+                .iter()
+                .map(|&(r, idx)| vals[idx] * full[(r, col + b)])
+                .sum();
+        }
+    }
+    minus_y_x_inv(y, x)
 }
 
 #[cfg(test)]
