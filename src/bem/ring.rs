@@ -235,16 +235,21 @@ pub(crate) fn ring_kernels(pair: Pair, k: f64, acc: &mut RingAcc) {
     ring_kernels_portable(pair, k, acc);
 }
 
-/// [`ring_kernels`] compiled for AVX2.
+/// [`ring_kernels`] compiled for AVX2, its two-row projections written with AVX2 vectors.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 fn ring_kernels_avx2(pair: Pair, k: f64, acc: &mut RingAcc) {
-    ring_kernels_portable(pair, k, acc);
+    ring_kernels_with::<true>(pair, k, acc);
 }
 
 /// [`ring_kernels`] for the build's baseline instruction set.
-#[inline(always)]
 fn ring_kernels_portable(pair: Pair, k: f64, acc: &mut RingAcc) {
+    ring_kernels_with::<false>(pair, k, acc);
+}
+
+/// [`ring_kernels`]; `AVX2` only from [`ring_kernels_avx2`] (the CPU has it).
+#[inline(always)]
+fn ring_kernels_with<const AVX2: bool>(pair: Pair, k: f64, acc: &mut RingAcc) {
     let [r0, z0] = pair.x;
     let [r, z] = pair.y;
     let n_max = acc.g_re.len() - 1;
@@ -324,6 +329,14 @@ fn ring_kernels_portable(pair: Pair, k: f64, acc: &mut RingAcc) {
     let row = |n: usize| &rule.cos_n[n * m..(n + 1) * m];
     for n in (0..=n_max).step_by(2) {
         if n < n_max {
+            #[cfg(target_arch = "x86_64")]
+            let [a, b] = if AVX2 {
+                // SAFETY: AVX2 is set only by `ring_kernels_avx2`, run on a CPU with AVX2.
+                unsafe { project_two_avx2([fgr, fgi, fhr, fhi], row(n), row(n + 1)) }
+            } else {
+                project_two(fgr, fgi, fhr, fhi, row(n), row(n + 1))
+            };
+            #[cfg(not(target_arch = "x86_64"))]
             let [a, b] = project_two(fgr, fgi, fhr, fhi, row(n), row(n + 1));
             store(n, a);
             store(n + 1, b);
@@ -475,6 +488,49 @@ fn project_two(
     out
 }
 
+/// [`project_two`] with AVX2 vectors: one register per sum (lane l of sum q holds the
+/// partial sum of the samples j = LANES i + l), each lane the same multiplications and
+/// additions in the same order as [`project_two`], so the results are identical.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn project_two_avx2(f: [&[f64]; 4], c: &[f64], e: &[f64]) -> [[f64; 4]; 2] {
+    use std::arch::x86_64::{__m256d, _mm256_add_pd, _mm256_loadu_pd, _mm256_mul_pd};
+    use std::arch::x86_64::{_mm256_setzero_pd, _mm256_storeu_pd};
+    let m = c.len();
+    let f = f.map(|x| &x[..m]);
+    let e = &e[..m];
+    let load = |x: &[f64]| {
+        // SAFETY: `x` holds LANES values (a slice of that length).
+        unsafe { _mm256_loadu_pd(x[..LANES].as_ptr()) }
+    };
+    let mut s = [_mm256_setzero_pd(); 4];
+    let mut t = [_mm256_setzero_pd(); 4];
+    let blocks = m / LANES;
+    for j in 0..blocks {
+        let i0 = LANES * j;
+        let (cj, ej) = (load(&c[i0..]), load(&e[i0..]));
+        for q in 0..4 {
+            let fq = load(&f[q][i0..]);
+            s[q] = _mm256_add_pd(s[q], _mm256_mul_pd(fq, cj));
+            t[q] = _mm256_add_pd(t[q], _mm256_mul_pd(fq, ej));
+        }
+    }
+    let lanes = |v: __m256d| {
+        let mut a = [0.0f64; LANES];
+        // SAFETY: `a` holds LANES values.
+        unsafe { _mm256_storeu_pd(a.as_mut_ptr(), v) };
+        lane_sum(a)
+    };
+    let mut out = [s.map(lanes), t.map(lanes)];
+    for i in blocks * LANES..m {
+        for q in 0..4 {
+            out[0][q] += f[q][i] * c[i];
+            out[1][q] += f[q][i] * e[i];
+        }
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -559,11 +615,22 @@ mod tests {
             let (c, e) = (v(), v());
             let one = project(&f[0], &f[1], &f[2], &f[3], &c);
             let [pc, pe] = project_two(&f[0], &f[1], &f[2], &f[3], &c, &e);
+            #[cfg(target_arch = "x86_64")]
+            let vector = std::is_x86_feature_detected!("avx2").then(|| {
+                // SAFETY: the CPU has AVX2 (checked).
+                unsafe { project_two_avx2([&f[0], &f[1], &f[2], &f[3]], &c, &e) }
+            });
+            #[cfg(not(target_arch = "x86_64"))]
+            let vector: Option<[[f64; 4]; 2]> = None;
             for q in 0..4 {
                 let (rc, re) = (lane_order_sum(&f[q], &c), lane_order_sum(&f[q], &e));
                 assert_eq!(one[q].to_bits(), rc.to_bits(), "m={m} q={q}");
                 assert_eq!(pc[q].to_bits(), rc.to_bits(), "m={m} q={q}");
                 assert_eq!(pe[q].to_bits(), re.to_bits(), "m={m} q={q}");
+                if let Some([vc, ve]) = vector {
+                    assert_eq!(vc[q].to_bits(), rc.to_bits(), "AVX2 m={m} q={q}");
+                    assert_eq!(ve[q].to_bits(), re.to_bits(), "AVX2 m={m} q={q}");
+                }
             }
         }
     }
