@@ -499,18 +499,20 @@ fn project_two_avx2(f: [&[f64]; 4], c: &[f64], e: &[f64]) -> [[f64; 4]; 2] {
     let m = c.len();
     let f = f.map(|x| &x[..m]);
     let e = &e[..m];
-    let load = |x: &[f64]| {
-        // SAFETY: `x` holds LANES values (a slice of that length).
-        unsafe { _mm256_loadu_pd(x[..LANES].as_ptr()) }
+    let blocks = m / LANES;
+    // The values i0..i0 + LANES of `x` (at least m long), i0 + LANES <= blocks LANES <= m.
+    let load = |x: &[f64], i0: usize| {
+        debug_assert!(i0 + LANES <= x.len());
+        // SAFETY: i0 + LANES <= m <= x.len() for every block i0 = LANES j, j < blocks.
+        unsafe { _mm256_loadu_pd(x.as_ptr().add(i0)) }
     };
     let mut s = [_mm256_setzero_pd(); 4];
     let mut t = [_mm256_setzero_pd(); 4];
-    let blocks = m / LANES;
     for j in 0..blocks {
         let i0 = LANES * j;
-        let (cj, ej) = (load(&c[i0..]), load(&e[i0..]));
+        let (cj, ej) = (load(c, i0), load(e, i0));
         for q in 0..4 {
-            let fq = load(&f[q][i0..]);
+            let fq = load(f[q], i0);
             s[q] = _mm256_add_pd(s[q], _mm256_mul_pd(fq, cj));
             t[q] = _mm256_add_pd(t[q], _mm256_mul_pd(fq, ej));
         }
