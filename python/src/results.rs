@@ -11,9 +11,9 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use railimpact::noise::NoiseResults;
 use railimpact::noise::equivalent_roughness::RoughnessBands;
-use railimpact::run::{CancelFlag, ModelResults};
+use railimpact::run::{CancelFlag, ModelResults, PreparedRun};
 use railimpact::signal::BandSpectrum;
-use railimpact::simulation::{ContactModel, Prepared};
+use railimpact::simulation::ContactModel;
 use railimpact::track::ModalCache;
 use railimpact::{Results, RunOptions};
 use std::sync::Arc;
@@ -70,10 +70,12 @@ pub fn run<'py>(
     let kept_origin = origin.clone();
     let started = Instant::now();
     let work = move || -> Outcome {
-        let prepared = Prepared::new(scenario, &options.modal_cache).map_err(|e| chain(&e))?;
-        worker_steps.store(prepared.layout().steps, Ordering::Relaxed);
+        // As the command line: the noise stage and the wheel's radiation beside the modal
+        // bases, then the time loops.
+        let prepared = PreparedRun::new(scenario, &options).map_err(|e| chain(&e))?;
+        worker_steps.store(prepared.prepared().layout().steps, Ordering::Relaxed);
         let results = prepared
-            .run(&options, &|model, n| {
+            .run(&|model, n| {
                 if let Some(i) = worker_models.iter().position(|m| *m == model) {
                     worker_counters[i].store(n, Ordering::Relaxed);
                 }
