@@ -494,6 +494,38 @@ struct EarlyNoise {
     radiation_s: f64,
 }
 
+impl EarlyNoise {
+    /// Both stages, as computed before the run.
+    fn precomputed(&self) -> Precomputed<'_> {
+        Precomputed {
+            stage: Some(Ready {
+                value: self.stage.as_ref(),
+                seconds: self.stage_s,
+            }),
+            radiation: Some(Ready {
+                value: self.radiation.as_ref(),
+                seconds: self.radiation_s,
+            }),
+        }
+    }
+}
+
+/// A noise-side stage computed before a run's time loops: its value (`None` where the run
+/// has none: noise off, a rigid wheel) and the seconds it took (0 when shared).
+struct Ready<'a, T> {
+    value: Option<&'a T>,
+    seconds: f64,
+}
+
+/// What a run is handed instead of computing it beside its time loops: the noise stage (a
+/// sweep's shared one, or [`PreparedRun`]'s) and the wheel's radiation ([`PreparedRun`]'s).
+/// A stage that is `None` here is computed by the run itself.
+#[derive(Default)]
+struct Precomputed<'a> {
+    stage: Option<Ready<'a, NoiseStage>>,
+    radiation: Option<Ready<'a, (WheelRadiation, CacheStatus)>>,
+}
+
 impl PreparedRun {
     /// Prepare `scenario` for a run with `options` (the modal cache, the models) and compute
     /// its noise stage and the wheel's radiation beside the bases
@@ -547,7 +579,7 @@ impl PreparedRun {
         progress: &(dyn Fn(ContactModel, usize) + Sync),
     ) -> Result<Results, RunError> {
         self.prepared
-            .run_with(&self.options, None, None, Some(&self.noise), progress)
+            .run_with(&self.options, None, self.noise.precomputed(), progress)
     }
 }
 
@@ -591,7 +623,7 @@ impl Prepared {
         options: &RunOptions,
         progress: &(dyn Fn(ContactModel, usize) + Sync),
     ) -> Result<Results, RunError> {
-        self.run_with(options, None, None, None, progress)
+        self.run_with(options, None, Precomputed::default(), progress)
     }
 
     /// [`Prepared::run`] on a residual-flexibility path built before over a range
@@ -603,7 +635,12 @@ impl Prepared {
         options: &RunOptions,
         progress: &(dyn Fn(ContactModel, usize) + Sync),
     ) -> Result<Results, RunError> {
-        self.run_with(options, Some((path, path_range_m)), None, None, progress)
+        self.run_with(
+            options,
+            Some((path, path_range_m)),
+            Precomputed::default(),
+            progress,
+        )
     }
 
     /// [`Prepared::run_on`] with a noise stage built before and shared by several runs:
@@ -624,21 +661,22 @@ impl Prepared {
         if self.scenario().noise.enabled && *noise.spec() != noise_spec(self.scenario()) {
             return Err(RunError::NoiseStageMismatch);
         }
-        self.run_with(
-            options,
-            Some((path, path_range_m)),
-            Some(noise),
-            None,
-            progress,
-        )
+        let stage = Ready {
+            value: self.scenario().noise.enabled.then_some(noise),
+            seconds: 0.0,
+        };
+        let precomputed = Precomputed {
+            stage: Some(stage),
+            radiation: None,
+        };
+        self.run_with(options, Some((path, path_range_m)), precomputed, progress)
     }
 
     fn run_with(
         &self,
         options: &RunOptions,
         path: Option<(&TrackPath, (f64, f64))>,
-        shared_noise: Option<&NoiseStage>,
-        early: Option<&EarlyNoise>,
+        precomputed: Precomputed<'_>,
         progress: &(dyn Fn(ContactModel, usize) + Sync),
     ) -> Result<Results, RunError> {
         let signal = options.signal_config(self.scenario())?;
@@ -673,26 +711,25 @@ impl Prepared {
                 (&own_path, self.path_range_m(), path_s, baseline?)
             }
         };
-        let build_stage = s.noise.enabled && shared_noise.is_none() && early.is_none();
+        let build_stage = s.noise.enabled && precomputed.stage.is_none();
         let sim = self.simulate_with_stages(
             path,
             range,
             &options.models,
-            (build_stage, early.is_none()),
+            (build_stage, precomputed.radiation.is_none()),
             baseline.as_ref(),
             progress,
             options,
         )?;
         let mut timings = sim.timings;
         timings.path_s = path_s;
-        let stage = match (shared_noise, early) {
-            (Some(st), _) if s.noise.enabled => Some(st),
-            (_, Some(e)) => e.stage.as_ref(),
-            _ => sim.noise_stage.as_ref(),
+        let (stage, stage_s) = match precomputed.stage {
+            Some(r) => (r.value, r.seconds),
+            None => (sim.noise_stage.as_ref(), sim.noise_stage_s),
         };
-        let (radiation_entry, stage_s, radiation_s) = match early {
-            Some(e) => (e.radiation.as_ref(), e.stage_s, e.radiation_s),
-            None => (sim.radiation.as_ref(), sim.noise_stage_s, sim.radiation_s),
+        let (radiation_entry, radiation_s) = match precomputed.radiation {
+            Some(r) => (r.value, r.seconds),
+            None => (sim.radiation.as_ref(), sim.radiation_s),
         };
         let t_noise = Instant::now();
         let radiation = radiation_entry.map(|(r, _)| r);
