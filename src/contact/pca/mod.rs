@@ -65,7 +65,7 @@ use lattice::{
     map_pressure, reaches_boundary, round_box,
 };
 use operators::OperatorCache;
-use warm::{WarmState, solve_box};
+use warm::{Buffers, WarmState, solve_box};
 
 /// Where the cold scan looks for the minimum of h: |x| <= half_length, |y| <= half_width.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -125,6 +125,8 @@ pub struct NonHertzSolver {
     /// The pressure on its loaded box, for the gap check's direct sums.
     loaded_block: Vec<f64>,
     workspace: CgWorkspace,
+    /// Vectors of discarded warm states, reused.
+    buffers: Buffers,
     /// Largest refinement factor along x at a kink (1: none).
     kink_refinement: usize,
     /// Largest kink ratio r = s dx / d left unrefined ([`kink::DEFAULT_KINK_RATIO_LIMIT`]).
@@ -204,6 +206,7 @@ impl NonHertzSolver {
             ys: Vec::new(),
             loaded_block: Vec::new(),
             workspace: CgWorkspace::new(),
+            buffers: Buffers::default(),
             kink_refinement,
             kink_ratio_limit: kink::DEFAULT_KINK_RATIO_LIMIT,
             refined: Vec::new(),
@@ -554,12 +557,15 @@ impl NonHertzSolver {
                     }
                 };
                 start = Some(grow_all(&region));
-                attempt.pressure_prev = Some(state);
+                self.replace_previous(&mut attempt, state);
                 continue;
             }
             state.earlier = attempt.earlier.take();
             let solution = self.summarise(&state, attempt.iterations);
             self.warm = Some(state);
+            if let Some(w) = attempt.pressure_prev.take() {
+                self.buffers.recycle(w);
+            }
             return Ok(solution);
         }
         Err(ContactError::Numerical(format!(
@@ -629,8 +635,8 @@ impl NonHertzSolver {
         loop {
             self.h.resize(pca.elements(), 0.0);
             map_pressure(&region, &self.h_region, &pca, &mut self.h);
-            let mut pressure = vec![0.0; pca.elements()];
-            if let Some(w) = &attempt.pressure_prev {
+            let mut pressure = self.buffers.zeros(pca.elements());
+            if let Some(w) = &mut attempt.pressure_prev {
                 let op = match self.kind {
                     SolverKind::Cg => Some(&*self.operators.get((pca.nx, pca.ny))),
                     SolverKind::ActiveSet => None,
@@ -643,6 +649,7 @@ impl NonHertzSolver {
                     &mut attempt.earlier,
                     &mut self.workspace,
                     op,
+                    &mut self.buffers,
                 );
             }
             attempt.first_solve = false;
@@ -657,14 +664,17 @@ impl NonHertzSolver {
                 Err(e) => return Err(e),
             };
             attempt.iterations += outcome.iterations;
+            let displacement = match self.kind {
+                SolverKind::Cg => Some(self.buffers.copy_of(self.workspace.displacement_m())),
+                SolverKind::ActiveSet => None,
+            };
             let state = WarmState {
                 pca,
                 region,
                 pressure,
                 approach_m: outcome.approach_m,
-                h: self.h.clone(),
-                displacement: (self.kind == SolverKind::Cg)
-                    .then(|| self.workspace.displacement_m().to_vec()),
+                h: self.buffers.copy_of(&self.h),
+                displacement,
                 displacement_age: self.workspace.displacement_age(),
                 // Set once the step's final state is known (solve_lattice).
                 earlier: None,
@@ -685,11 +695,19 @@ impl NonHertzSolver {
                     } else {
                         region
                     };
-                    attempt.pressure_prev = Some(state);
+                    self.replace_previous(attempt, state);
                     continue;
                 }
             }
             return Ok(state);
+        }
+    }
+
+    /// Make `state` the warm start of the attempt's next solve, keeping the vectors of the
+    /// one it replaces.
+    fn replace_previous(&mut self, attempt: &mut Attempt, state: WarmState) {
+        if let Some(old) = attempt.pressure_prev.replace(state) {
+            self.buffers.recycle(old);
         }
     }
 

@@ -51,6 +51,64 @@ pub(super) struct EarlierSolution {
     pub(super) displacement: Option<(Vec<f64>, usize)>,
 }
 
+/// Vectors of discarded warm states and the extrapolation's work lists, reused so that a
+/// time step's solves allocate nothing once the sizes have been seen.
+#[derive(Debug, Default)]
+pub(super) struct Buffers {
+    /// Spare f64 vectors (any length).
+    spare: Vec<Vec<f64>>,
+    /// Clipped elements of an extrapolated start (index, raise in Pa).
+    clipped: Vec<(usize, f64)>,
+    /// The earlier pressure mapped onto a new box.
+    mapped: Vec<f64>,
+}
+
+/// Spare vectors kept at most: a warm state holds three, its earlier solution two.
+const MAX_SPARE: usize = 8;
+
+impl Buffers {
+    /// A vector of `n` zeros.
+    pub(super) fn zeros(&mut self, n: usize) -> Vec<f64> {
+        let mut v = self.spare.pop().unwrap_or_default();
+        v.clear();
+        v.resize(n, 0.0);
+        v
+    }
+
+    /// A copy of `src`.
+    pub(super) fn copy_of(&mut self, src: &[f64]) -> Vec<f64> {
+        let mut v = self.spare.pop().unwrap_or_default();
+        v.clear();
+        v.extend_from_slice(src);
+        v
+    }
+
+    /// Keep the vectors of a discarded warm state.
+    pub(super) fn recycle(&mut self, w: WarmState) {
+        self.keep(w.pressure);
+        self.keep(w.h);
+        if let Some(u) = w.displacement {
+            self.keep(u);
+        }
+        if let Some(e) = w.earlier {
+            self.keep_earlier(e);
+        }
+    }
+
+    fn keep_earlier(&mut self, e: EarlierSolution) {
+        self.keep(e.pressure);
+        if let Some((u, _)) = e.displacement {
+            self.keep(u);
+        }
+    }
+
+    fn keep(&mut self, v: Vec<f64>) {
+        if self.spare.len() < MAX_SPARE {
+            self.spare.push(v);
+        }
+    }
+}
+
 /// The box a warm solve works on inside `region` (see the module documentation): the
 /// previous solve's loaded set's bounding box plus [`MARGIN`], rounded to smooth sizes inside
 /// the region; the region itself when that is nearly as large (or nothing was loaded).
@@ -78,7 +136,7 @@ impl WarmState {
     /// due for an FFT product ([`MAX_DISPLACEMENT_AGE`]) or too many elements were clipped.
     #[allow(clippy::too_many_arguments)]
     pub(super) fn start_pressure(
-        &self,
+        &mut self,
         pca: &LatticeBox,
         h: &[f64],
         first_solve: bool,
@@ -86,6 +144,7 @@ impl WarmState {
         earlier: &mut Option<EarlierSolution>,
         workspace: &mut CgWorkspace,
         op: Option<&FftInfluence>,
+        buffers: &mut Buffers,
     ) {
         map_pressure(&self.pca, &self.pressure, pca, pressure);
         let same_grid = self.pca == *pca && self.h == h;
@@ -97,13 +156,19 @@ impl WarmState {
         if !first_solve {
             return;
         }
+        // This state's earlier solution is not needed after the step's first solve (later
+        // solves of the step pass `first_solve = false`): it is handed on or reused.
         if same_grid {
-            earlier.clone_from(&self.earlier);
+            if let Some(e) = earlier.take() {
+                buffers.keep_earlier(e);
+            }
+            *earlier = self.earlier.take();
             return;
         }
         if let Some(e) = &self.earlier {
-            let mut clipped = Vec::new();
             if e.pca == *pca && self.pca == *pca {
+                let clipped = &mut buffers.clipped;
+                clipped.clear();
                 for (k, (p, &pe)) in pressure.iter_mut().zip(&e.pressure).enumerate() {
                     let d = 2.0 * *p - pe;
                     if d < 0.0 {
@@ -116,26 +181,47 @@ impl WarmState {
                 {
                     let age = self.displacement_age.max(*age_before);
                     if age < MAX_DISPLACEMENT_AGE && clipped.len() <= MAX_CLIPPED_COLUMNS {
-                        workspace.set_extrapolated_start_displacement(
-                            op, u_now, u_before, &clipped, age,
-                        );
+                        workspace
+                            .set_extrapolated_start_displacement(op, u_now, u_before, clipped, age);
                     }
                 }
             } else {
-                let mut pe = vec![0.0; pca.elements()];
-                map_pressure(&e.pca, &e.pressure, pca, &mut pe);
-                for (p, &pe) in pressure.iter_mut().zip(&pe) {
+                let pe = &mut buffers.mapped;
+                pe.clear();
+                pe.resize(pca.elements(), 0.0);
+                map_pressure(&e.pca, &e.pressure, pca, pe);
+                for (p, &pe) in pressure.iter_mut().zip(pe.iter()) {
                     *p = (2.0 * *p - pe).max(0.0);
                 }
             }
         }
-        *earlier = Some(EarlierSolution {
-            pca: self.pca,
-            pressure: self.pressure.clone(),
-            displacement: self
-                .displacement
-                .as_ref()
-                .map(|u| (u.clone(), self.displacement_age)),
-        });
+        // The new earlier solution (this state) in the vectors of the one it replaces.
+        let mut e = match (earlier.take(), self.earlier.take()) {
+            (Some(a), Some(b)) => {
+                buffers.keep_earlier(b);
+                a
+            }
+            (Some(e), None) | (None, Some(e)) => e,
+            (None, None) => EarlierSolution {
+                pca: self.pca,
+                pressure: Vec::new(),
+                displacement: None,
+            },
+        };
+        e.pca = self.pca;
+        e.pressure.clone_from(&self.pressure);
+        e.displacement = match (self.displacement.as_ref(), e.displacement.take()) {
+            (Some(u), Some((mut v, _))) => {
+                v.clone_from(u);
+                Some((v, self.displacement_age))
+            }
+            (Some(u), None) => Some((buffers.copy_of(u), self.displacement_age)),
+            (None, Some((v, _))) => {
+                buffers.keep(v);
+                None
+            }
+            (None, None) => None,
+        };
+        *earlier = Some(e);
     }
 }
