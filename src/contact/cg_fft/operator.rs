@@ -19,24 +19,36 @@
 //! unpadded nx × ny grid (periodic; offsets d and n - d both take K(min(d, n - d))). Its
 //! spectrum is not positive everywhere, so it is floored at 1e-3 of its maximum, which keeps
 //! C^-1 positive definite (after Vollebregt 2014's FFT preconditioner, without deflation).
+//!
+//! Precision: the product A p ([`FftInfluence::apply`]) is computed in f64; the
+//! preconditioner C^-1 g ([`FftInfluence::apply_inverse`]) and a second product
+//! ([`FftInfluence::apply_single`], for the CG's search directions) in f32, whose transforms
+//! take half the memory traffic and twice the SIMD lanes. Both spectra are computed in f64
+//! and rounded to f32. The f32 results err by a few 1e-7 of the largest value (the FFT's
+//! rounding, about eps_f32 log2 N: Higham, Accuracy and Stability of Numerical Algorithms,
+//! 2002, section 24.1): the preconditioner only needs to be a fixed positive definite
+//! approximation of A^-1, and the CG certifies its answer with an f64 product
+//! ([`super::solve_cg`]; docs/numerics.md, "Mixed precision in the CG").
 
 use crate::contact::influence::InfluenceTable;
 use crate::fft_len::smooth_even_len;
 use rustfft::num_complex::Complex;
-use rustfft::{Fft, FftPlanner};
+use rustfft::{Fft, FftNum, FftPlanner};
 use std::sync::Arc;
 
-/// FFT planner shared by the operators of one solver: a plan for a length is made once and
-/// reused by every operator whose padded grid has that length.
+/// FFT planners shared by the operators of one solver: a plan for a length and precision is
+/// made once and reused by every operator whose grid has that length.
 pub struct FftPlans {
-    complex: FftPlanner<f64>,
+    double: FftPlanner<f64>,
+    single: FftPlanner<f32>,
 }
 
 impl FftPlans {
     /// An empty planner.
     pub fn new() -> Self {
         Self {
-            complex: FftPlanner::new(),
+            double: FftPlanner::new(),
+            single: FftPlanner::new(),
         }
     }
 }
@@ -47,35 +59,75 @@ impl Default for FftPlans {
     }
 }
 
-/// The influence-matrix product u = A p on an nx × ny grid by FFT convolution.
+/// The floating-point types a [`Convolution`] computes in (f64, f32), with the conversions
+/// from and to the f64 fields of the solver.
+trait Real: FftNum + Default {
+    fn of_f64(x: f64) -> Self;
+    fn to_f64(self) -> f64;
+    fn planner(plans: &mut FftPlans) -> &mut FftPlanner<Self>;
+}
+
+impl Real for f64 {
+    fn of_f64(x: f64) -> Self {
+        x
+    }
+    fn to_f64(self) -> f64 {
+        self
+    }
+    fn planner(plans: &mut FftPlans) -> &mut FftPlanner<Self> {
+        &mut plans.double
+    }
+}
+
+impl Real for f32 {
+    fn of_f64(x: f64) -> Self {
+        x as f32
+    }
+    fn to_f64(self) -> f64 {
+        f64::from(self)
+    }
+    fn planner(plans: &mut FftPlans) -> &mut FftPlanner<Self> {
+        &mut plans.single
+    }
+}
+
+/// The influence-matrix product u = A p on an nx × ny grid by FFT convolution, and the
+/// preconditioner C^-1.
 pub struct FftInfluence {
     nx: usize,
     ny: usize,
-    px: usize,
-    py: usize,
-    /// Number of spectral columns kx = 0..px/2 kept (the others are their conjugates).
-    kx_len: usize,
-    /// Complex FFTs of length px (along x, on packed row pairs).
-    row_fwd: Arc<dyn Fft<f64>>,
-    row_inv: Arc<dyn Fft<f64>>,
-    /// Complex FFTs of length py (along y).
-    fwd: Arc<dyn Fft<f64>>,
-    inv: Arc<dyn Fft<f64>>,
-    /// Spectrum of the kernel, scaled by 1/(px py), layout kx * py + ky. The circulant kernel
-    /// is even in both directions, so its spectrum is real.
-    kernel_hat: Vec<f64>,
-    /// The inverse of the kernel spectrum (floored), scaled likewise: the preconditioner's
-    /// symbol on the periodic grid.
-    inverse_hat: Vec<f64>,
-    spec: Vec<Complex<f64>>,
-    /// Packed row pairs, pair m = rows 2m and 2m + 1: ceil(ny / 2) rows of px.
-    pairs: Vec<Complex<f64>>,
-    scratch: Vec<Complex<f64>>,
+    /// A p in f64 on the zero-padded grid.
+    product: Convolution<f64>,
+    /// A p in f32 on the same grid.
+    product_single: Convolution<f32>,
+    /// C^-1 g in f32 on the unpadded periodic grid (Strang's circulant).
+    preconditioner: Convolution<f32>,
     /// The coefficients themselves, for sparse column updates.
     table: InfluenceTable,
-    /// The preconditioner's operator on the unpadded periodic grid (Strang's circulant),
-    /// when used.
-    periodic: Option<Box<FftInfluence>>,
+}
+
+/// A real nx × ny field convolved with a symbol on a px × py periodic grid, in precision T
+/// (the module documentation gives the packing of row pairs).
+struct Convolution<T: Real> {
+    nx: usize,
+    ny: usize,
+    px: usize,
+    /// Number of spectral columns kx = 0..px/2 kept (the others are their conjugates).
+    kx_len: usize,
+    py: usize,
+    /// Complex FFTs of length px (along x, on packed row pairs).
+    row_fwd: Arc<dyn Fft<T>>,
+    row_inv: Arc<dyn Fft<T>>,
+    /// Complex FFTs of length py (along y).
+    fwd: Arc<dyn Fft<T>>,
+    inv: Arc<dyn Fft<T>>,
+    /// The real symbol the spectrum is multiplied by, layout kx * py + ky, scaled by
+    /// 1/(px py).
+    symbol: Vec<T>,
+    spec: Vec<Complex<T>>,
+    /// Packed row pairs, pair m = rows 2m and 2m + 1: ceil(py / 2) rows of px.
+    pairs: Vec<Complex<T>>,
+    scratch: Vec<Complex<T>>,
 }
 
 impl FftInfluence {
@@ -87,85 +139,45 @@ impl FftInfluence {
     /// As [`FftInfluence::new`], planning with (and adding to) `plans`.
     pub fn with_plans(table: &InfluenceTable, plans: &mut FftPlans) -> Self {
         let (nx, ny) = table.size();
-        let mut op = Self::build(
-            table,
-            smooth_even_len(2 * nx - 1),
-            smooth_even_len(2 * ny - 1),
-            false,
-            plans,
-        );
-        op.periodic = Some(Box::new(Self::build(table, nx, ny, true, plans)));
-        op
-    }
-
-    /// Plans and spectra on a px × py grid: zero-padded linear convolution, or (periodic,
-    /// px = nx, py = ny) Strang's circulant, offsets d and n - d both given K(min(d, n - d)).
-    fn build(
-        table: &InfluenceTable,
-        px: usize,
-        py: usize,
-        periodic: bool,
-        plans: &mut FftPlans,
-    ) -> Self {
-        let (nx, ny) = table.size();
-        let row_fwd = plans.complex.plan_fft_forward(px);
-        let row_inv = plans.complex.plan_fft_inverse(px);
-        let fwd = plans.complex.plan_fft_forward(py);
-        let inv = plans.complex.plan_fft_inverse(py);
-        let kx_len = px / 2 + 1;
-        let scratch_len = [&row_fwd, &row_inv, &fwd, &inv]
-            .iter()
-            .map(|f| f.get_inplace_scratch_len())
-            .max()
-            .unwrap_or(0);
-        let mut op = Self {
-            nx,
-            ny,
-            px,
-            py,
-            kx_len,
-            row_fwd,
-            row_inv,
-            fwd,
-            inv,
-            kernel_hat: Vec::new(),
-            inverse_hat: Vec::new(),
-            spec: vec![Complex::default(); kx_len * py],
-            pairs: vec![Complex::default(); py.div_ceil(2) * px],
-            scratch: vec![Complex::default(); scratch_len],
-            table: table.clone(),
-            periodic: None,
-        };
-        // Circulant kernel: offset d stored at index d mod p (negative offsets wrap).
+        let (px, py) = (smooth_even_len(2 * nx - 1), smooth_even_len(2 * ny - 1));
+        // The zero-padded kernel: offset d stored at index d mod p (negative offsets wrap).
         let mut kernel = vec![0.0; px * py];
-        if periodic {
-            for row in 0..py {
-                for col in 0..px {
-                    let (di, dj) = (col.min(px - col), row.min(py - row));
-                    kernel[row * px + col] = table.coefficient(di as isize, dj as isize);
-                }
-            }
-        }
         for dj in -(ny as isize - 1)..(ny as isize) {
-            if periodic {
-                break;
-            }
             let row = dj.rem_euclid(py as isize) as usize;
             for di in -(nx as isize - 1)..(nx as isize) {
                 let col = di.rem_euclid(px as isize) as usize;
                 kernel[row * px + col] = table.coefficient(di, dj);
             }
         }
-        op.forward(&kernel, px, py);
-        let norm = 1.0 / (px * py) as f64;
-        op.kernel_hat = op.spec.iter().map(|c| c.re * norm).collect();
-        let kmax = op.spec.iter().map(|c| c.re).fold(0.0, f64::max);
-        op.inverse_hat = op
-            .spec
+        let mut product = Convolution::<f64>::new(nx, ny, px, py, plans);
+        let kernel_hat = product.spectrum(&kernel);
+        product.set_symbol(&kernel_hat);
+        let mut product_single = Convolution::<f32>::new(nx, ny, px, py, plans);
+        product_single.set_symbol(&kernel_hat);
+        // Strang's circulant: offsets d and n - d both take K(min(d, n - d)).
+        let mut periodic = vec![0.0; nx * ny];
+        for row in 0..ny {
+            for col in 0..nx {
+                let (di, dj) = (col.min(nx - col), row.min(ny - row));
+                periodic[row * nx + col] = table.coefficient(di as isize, dj as isize);
+            }
+        }
+        let circulant_hat = Convolution::<f64>::new(nx, ny, nx, ny, plans).spectrum(&periodic);
+        let kmax = circulant_hat.iter().copied().fold(0.0, f64::max);
+        let inverse_hat: Vec<f64> = circulant_hat
             .iter()
-            .map(|c| norm / c.re.max(1e-3 * kmax))
+            .map(|&k| 1.0 / k.max(1e-3 * kmax))
             .collect();
-        op
+        let mut preconditioner = Convolution::<f32>::new(nx, ny, nx, ny, plans);
+        preconditioner.set_symbol(&inverse_hat);
+        Self {
+            nx,
+            ny,
+            product,
+            product_single,
+            preconditioner,
+            table: table.clone(),
+        }
     }
 
     /// Grid size (nx, ny).
@@ -175,7 +187,7 @@ impl FftInfluence {
 
     /// Padded FFT grid size (px, py).
     pub fn padded_size(&self) -> (usize, usize) {
-        (self.px, self.py)
+        (self.product.px, self.product.py)
     }
 
     /// The self-influence A_kk in m/Pa: the displacement at an element per unit pressure on
@@ -200,22 +212,88 @@ impl FftInfluence {
         }
     }
 
+    /// u = A p: the combined normal displacement in m at the element centres for element
+    /// pressures p in Pa (both row-major nx × ny), in f64 (rounding about 1e-15 of the
+    /// largest displacement).
+    pub fn apply(&mut self, p: &[f64], u: &mut [f64]) {
+        self.product.convolve(p, u);
+    }
+
+    /// u = A p as [`FftInfluence::apply`], the transforms in f32: u errs by a few 1e-7 of
+    /// max |A| |p| (Higham 2002, section 24.1; measured in this module's tests).
+    pub fn apply_single(&mut self, p: &[f64], u: &mut [f64]) {
+        self.product_single.convolve(p, u);
+    }
+
+    /// z = C^-1 g with C Strang's circulant approximation of A on the nx × ny grid: the FFT
+    /// preconditioner, in f32.
+    pub fn apply_inverse(&mut self, g: &[f64], z: &mut [f64]) {
+        self.preconditioner.convolve(g, z);
+    }
+}
+
+impl<T: Real> Convolution<T> {
+    /// Plans and buffers for an nx × ny field on a px × py grid (px, py >= nx, ny); no symbol
+    /// yet.
+    fn new(nx: usize, ny: usize, px: usize, py: usize, plans: &mut FftPlans) -> Self {
+        let planner = T::planner(plans);
+        let row_fwd = planner.plan_fft_forward(px);
+        let row_inv = planner.plan_fft_inverse(px);
+        let fwd = planner.plan_fft_forward(py);
+        let inv = planner.plan_fft_inverse(py);
+        let kx_len = px / 2 + 1;
+        let scratch_len = [&row_fwd, &row_inv, &fwd, &inv]
+            .iter()
+            .map(|f| f.get_inplace_scratch_len())
+            .max()
+            .unwrap_or(0);
+        Self {
+            nx,
+            ny,
+            px,
+            kx_len,
+            py,
+            row_fwd,
+            row_inv,
+            fwd,
+            inv,
+            symbol: Vec::new(),
+            spec: vec![Complex::default(); kx_len * py],
+            pairs: vec![Complex::default(); py.div_ceil(2) * px],
+            scratch: vec![Complex::default(); scratch_len],
+        }
+    }
+
+    /// The real part of the 2-D spectrum of a row-major px × py field (a kernel even in both
+    /// directions, whose spectrum is real), layout kx * py + ky.
+    fn spectrum(&mut self, field: &[f64]) -> Vec<f64> {
+        self.forward(field, self.px, self.py);
+        self.spec.iter().map(|c| c.re.to_f64()).collect()
+    }
+
+    /// The symbol: `spectrum` (layout kx * py + ky) scaled by 1/(px py), in precision T.
+    fn set_symbol(&mut self, spectrum: &[f64]) {
+        let norm = 1.0 / (self.px * self.py) as f64;
+        self.symbol = spectrum.iter().map(|&k| T::of_f64(k * norm)).collect();
+    }
+
     /// 2-D forward FFT of a row-major src_nx × src_ny array, zero-padded to px × py, into
     /// `spec` (layout kx * py + ky).
     fn forward(&mut self, src: &[f64], src_nx: usize, src_ny: usize) {
         let (px, py, kl) = (self.px, self.py, self.kx_len);
         let n_pairs = src_ny.div_ceil(2);
+        let half = T::of_f64(0.5);
         let pairs = &mut self.pairs[..n_pairs * px];
         for (m, z) in pairs.chunks_exact_mut(px).enumerate() {
             let a = &src[2 * m * src_nx..(2 * m + 1) * src_nx];
             if 2 * m + 1 < src_ny {
                 let b = &src[(2 * m + 1) * src_nx..(2 * m + 2) * src_nx];
                 for ((zi, &ai), &bi) in z.iter_mut().zip(a).zip(b) {
-                    *zi = Complex::new(ai, bi);
+                    *zi = Complex::new(T::of_f64(ai), T::of_f64(bi));
                 }
             } else {
                 for (zi, &ai) in z.iter_mut().zip(a) {
-                    *zi = Complex::new(ai, 0.0);
+                    *zi = Complex::new(T::of_f64(ai), T::zero());
                 }
             }
             z[src_nx..].fill(Complex::default());
@@ -232,9 +310,9 @@ impl FftInfluence {
                 .zip(z[..kl].iter().zip(mirrored))
             {
                 let zc = zn.conj();
-                col[ra] = (zk + zc) * 0.5;
+                col[ra] = (zk + zc) * half;
                 if let Some(rb) = rb {
-                    let d = (zk - zc) * 0.5;
+                    let d = (zk - zc) * half;
                     col[rb] = Complex::new(d.im, -d.re);
                 }
             }
@@ -246,32 +324,13 @@ impl FftInfluence {
             .process_with_scratch(&mut self.spec, &mut self.scratch);
     }
 
-    /// u = A p: the combined normal displacement in m at the element centres for element
-    /// pressures p in Pa (both row-major nx × ny).
-    pub fn apply(&mut self, p: &[f64], u: &mut [f64]) {
-        self.convolve(p, u, false);
-    }
-
-    /// z = C^-1 g with C Strang's circulant approximation of A on the nx × ny grid: the FFT
-    /// preconditioner.
-    pub fn apply_inverse(&mut self, g: &[f64], z: &mut [f64]) {
-        if let Some(periodic) = &mut self.periodic {
-            periodic.convolve(g, z, true);
-            return;
-        }
-        self.convolve(g, z, true);
-    }
-
-    fn convolve(&mut self, p: &[f64], u: &mut [f64], inverse: bool) {
+    /// u = the nx × ny patch of the circular convolution of p (nx × ny, zero-padded) with
+    /// the symbol's kernel.
+    fn convolve(&mut self, p: &[f64], u: &mut [f64]) {
         let (nx, ny, px, py, kl) = (self.nx, self.ny, self.px, self.py, self.kx_len);
         self.forward(p, nx, ny);
-        let symbol = if inverse {
-            &self.inverse_hat
-        } else {
-            &self.kernel_hat
-        };
-        for (s, &k) in self.spec.iter_mut().zip(symbol) {
-            *s *= k;
+        for (s, &k) in self.spec.iter_mut().zip(&self.symbol) {
+            *s = *s * k;
         }
         self.inv
             .process_with_scratch(&mut self.spec, &mut self.scratch);
@@ -281,7 +340,7 @@ impl FftInfluence {
         // up to rounding, and are taken real.
         for k in std::iter::once(0).chain(px.is_multiple_of(2).then_some(px / 2)) {
             for c in &mut self.spec[k * py..k * py + ny] {
-                c.im = 0.0;
+                c.im = T::zero();
             }
         }
         let n_pairs = ny.div_ceil(2);
@@ -316,12 +375,12 @@ impl FftInfluence {
         for (m, z) in pairs.chunks_exact(px).enumerate() {
             let a = &mut u[2 * m * nx..(2 * m + 1) * nx];
             for (ai, zi) in a.iter_mut().zip(z) {
-                *ai = zi.re;
+                *ai = zi.re.to_f64();
             }
             if 2 * m + 1 < ny {
                 let b = &mut u[(2 * m + 1) * nx..(2 * m + 2) * nx];
                 for (bi, zi) in b.iter_mut().zip(z) {
-                    *bi = zi.im;
+                    *bi = zi.im.to_f64();
                 }
             }
         }
@@ -361,6 +420,34 @@ mod tests {
             for (a, b) in u.iter().zip(&direct) {
                 assert!((a - b).abs() < 1e-12 * umax, "{nx}x{ny}: {a} vs {b}");
             }
+        }
+    }
+
+    /// The f32 product errs by at most 2e-6 of the largest displacement (the FFT's
+    /// rounding, about eps_f32 log2 N = 6e-8 x 13 for these grids, with a margin), on grids up
+    /// to the default run's PCA sizes.
+    #[test]
+    fn single_precision_product_is_within_its_rounding() {
+        for (nx, ny) in [(7, 5), (40, 36), (96, 64)] {
+            let table = InfluenceTable::new(nx, ny, 0.25e-3, 0.4e-3, 1.15e11);
+            let mut op = FftInfluence::new(&table);
+            // A CG direction: mixed signs, smooth with a sharp part.
+            let p: Vec<f64> = (0..nx * ny)
+                .map(|k| 1e8 * (((k * 7919) % 13) as f64 - 6.0) + 3e8 * (k as f64 * 0.01).sin())
+                .collect();
+            let (mut u, mut u1) = (vec![0.0; nx * ny], vec![0.0; nx * ny]);
+            op.apply(&p, &mut u);
+            op.apply_single(&p, &mut u1);
+            let umax = u.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let err = u
+                .iter()
+                .zip(&u1)
+                .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+            assert!(
+                err < 2e-6 * umax,
+                "{nx}x{ny}: error {:e} of the largest",
+                err / umax
+            );
         }
     }
 }

@@ -18,18 +18,29 @@
 //! penetrating by more than the tolerance times the same scale.
 //!
 //! Cost per iteration: one FFT product A t on the padded grid and one C^-1 g on the 4 times
-//! smaller periodic grid; u = A p is updated incrementally (exact up to rounding) and
-//! refreshed by FFT every `REFRESH` iterations or when more than `MAX_COLUMN_UPDATES`
-//! elements changed.
+//! smaller periodic grid, both in f32 ([`FftInfluence::apply_single`],
+//! [`FftInfluence::apply_inverse`]); u = A p is updated incrementally (u -= tau A t, plus
+//! exact single columns) and refreshed by an f64 FFT product every `REFRESH` iterations or
+//! when more than `MAX_COLUMN_UPDATES` elements changed.
+//!
+//! Mixed precision: a direction's A t in f32 errs by a few 1e-7 of its largest value, so u
+//! drifts from A p by about that fraction of the solve's total change of u, and the CG only
+//! needs A t to a few digits (the step length and the next direction). Convergence is
+//! therefore certified in f64: when the test passes on a u that holds f32 steps, u is
+//! recomputed as the f64 product A p and the test repeated on it; if it fails there, the
+//! iteration continues with f64 products (iterative refinement: the f32 phase has brought
+//! the answer to about 1e-7 of the solve's change, which for tolerances far below the
+//! default 1e-5 is not enough). The answer always meets the tolerance on the f64 gap
+//! (docs/numerics.md, "Mixed precision in the CG").
 
 use super::FftInfluence;
 use crate::contact::{ContactError, Load};
 
-/// Iterations between FFT refreshes of u = A p. The incremental updates (u -= tau A t, plus
-/// single columns for the elements set to zero or re-admitted) are exact up to rounding (A t
-/// is the same FFT product, the columns are the tabulated coefficients), so after at most
-/// this many u is A p to about 1e-14 relative, far below any tolerance the solver accepts
-/// (>= 1e-12 in the tests): convergence is judged on it without a confirming FFT product.
+/// Iterations between f64 FFT refreshes of u = A p. The incremental updates (u -= tau A t,
+/// plus single columns for the elements set to zero or re-admitted) are A p up to the f32
+/// rounding of the steps' A t (the columns are the tabulated coefficients); convergence is
+/// certified on an f64 product (see the module documentation), and the refresh bounds the
+/// drift of a long solve.
 const REFRESH: usize = 32;
 /// More changed elements than this in one step: u is recomputed by FFT instead.
 const MAX_COLUMN_UPDATES: usize = 32;
@@ -189,6 +200,8 @@ pub fn solve_cg(
     let mut state = IterationState {
         u_valid: start(op, &problem, pressure, u, u_known, u_age),
         since_refresh: 0,
+        single_updates: false,
+        single: true,
         changed,
         restart: true,
         restarted: false,
@@ -201,12 +214,21 @@ pub fn solve_cg(
             *u_age = 0;
             state.u_valid = true;
             state.since_refresh = 0;
+            state.single_updates = false;
         }
         let Some(gap) = gap_residual(&problem, pressure, u, g, masked, iterations)? else {
             state.refill_emptied_patch(&problem, pressure)?;
             continue;
         };
         if gap.residual <= settings.tolerance && gap.violations == 0 {
+            if state.single_updates {
+                // u carries f32 products: certify on the f64 product A p, and continue in
+                // f64 if the answer falls short of the tolerance there.
+                state.u_valid = false;
+                state.single = false;
+                state.restart = true;
+                continue;
+            }
             return Ok(GridOutcome {
                 approach_m: gap.delta,
                 iterations,
@@ -233,7 +255,12 @@ pub fn solve_cg(
                 *ti = if pi > 0.0 { zi + beta * *ti } else { 0.0 };
             }
             state.g_old = gz;
-            op.apply(t, r);
+            if state.single {
+                op.apply_single(t, r);
+                state.single_updates = true;
+            } else {
+                op.apply(t, r);
+            }
             let tau = step_length(&problem, pressure, masked, t, r, gap.loaded)?;
             state.project_step(pressure, t, g, tau, u, r);
             state.sync_displacement(op, u);
@@ -263,6 +290,10 @@ struct IterationState<'w> {
     u_valid: bool,
     /// Incremental updates of u since its last FFT product.
     since_refresh: usize,
+    /// Whether u holds steps -tau A t with A t in f32 since its last f64 product.
+    single_updates: bool,
+    /// Whether the steps' A t are f32 products (until the first certification).
+    single: bool,
     /// Elements whose pressure was set to zero or admitted in the last step, with the change.
     changed: &'w mut Vec<(usize, f64)>,
     /// Whether the next direction restarts the conjugacy (beta = 0).
@@ -675,5 +706,79 @@ mod tests {
             age = ws.u_age;
         }
         assert!(clipped_any, "the test should exercise clipped columns");
+    }
+
+    /// h of a wheel on a rail (curvature radii 0.46 m along x, 0.3 m across) on an nx × ny
+    /// grid of 0.5 × 0.4 mm elements centred on the origin, plus, when `kink` is given as
+    /// (x0 in m, slope), a slope jump s max(0, x0 - x): a flat's edge across the patch.
+    fn wheel_h(nx: usize, ny: usize, kink: Option<(f64, f64)>) -> Vec<f64> {
+        (0..nx * ny)
+            .map(|k| {
+                let x = ((k % nx) as f64 - 0.5 * (nx - 1) as f64) * 0.5e-3;
+                let y = ((k / nx) as f64 - 0.5 * (ny - 1) as f64) * 0.4e-3;
+                let edge = kink.map_or(0.0, |(x0, s)| s * (x0 - x).max(0.0));
+                x * x / (2.0 * 0.46) + y * y / (2.0 * 0.3) + edge
+            })
+            .collect()
+    }
+
+    /// The RMS gap over the loaded elements and the worst penetration of an unloaded one,
+    /// both relative to delta - min h, with the gap u + h - delta from the f64 product.
+    fn true_residual(op: &mut FftInfluence, h: &[f64], p: &[f64], delta: f64) -> (f64, f64) {
+        let mut u = vec![0.0; p.len()];
+        op.apply(p, &mut u);
+        let scale = delta - h.iter().copied().fold(f64::INFINITY, f64::min);
+        let (mut sum, mut n, mut worst) = (0.0, 0usize, 0.0f64);
+        for ((&ui, &hi), &pi) in u.iter().zip(h).zip(p) {
+            let g = ui + hi - delta;
+            if pi > 0.0 {
+                sum += g * g;
+                n += 1;
+            } else {
+                worst = worst.max(-g);
+            }
+        }
+        ((sum / n as f64).sqrt() / scale, worst / scale)
+    }
+
+    /// The mixed-precision solve (f32 directions, f64 certification) meets the tolerance on
+    /// the gap of the f64 product, for a Hertz-like patch and one with a flat's edge (a slope
+    /// jump of 3 mrad inside it), from a cold start and warm from the solution of a smaller
+    /// approach, for a prescribed approach and a prescribed force, at tolerances 1e-5 (the
+    /// scenario's default) and 1e-10.
+    #[test]
+    fn mixed_precision_solve_meets_the_tolerance_on_the_f64_gap() {
+        let (nx, ny) = (40, 36);
+        let table = InfluenceTable::new(nx, ny, 0.5e-3, 0.4e-3, 1.15e11);
+        let mut op = FftInfluence::new(&table);
+        let area = 0.5e-3 * 0.4e-3;
+        for kink in [None, Some((-1.0e-3, 3e-3))] {
+            let h = wheel_h(nx, ny, kink);
+            for tolerance in [1e-5, 1e-10] {
+                let settings = IterativeSettings {
+                    tolerance,
+                    max_iterations: 500,
+                };
+                let mut ws = CgWorkspace::new();
+                let mut p = vec![0.0; nx * ny];
+                for (delta, load) in [
+                    (30e-6, Load::Approach(30e-6)),
+                    (40e-6, Load::Approach(40e-6)),
+                    (0.0, Load::Force(60e3)),
+                ] {
+                    let out = solve_cg(&mut op, &h, load, area, settings, &mut p, &mut ws)
+                        .unwrap_or_else(|e| panic!("{kink:?} {load:?} tol {tolerance:e}: {e}"));
+                    let delta = if delta > 0.0 { delta } else { out.approach_m };
+                    let (rms, worst) = true_residual(&mut op, &h, &p, delta);
+                    assert!(
+                        rms <= tolerance && worst <= tolerance,
+                        "{kink:?} {load:?} tol {tolerance:e}: f64 residual {rms:e}, \
+                         penetration {worst:e} after {} iterations",
+                        out.iterations
+                    );
+                    assert!(p.iter().all(|&v| v >= 0.0) && p.iter().any(|&v| v > 0.0));
+                }
+            }
+        }
     }
 }
