@@ -58,6 +58,10 @@ impl<'a> TrackPath<'a> {
         // K^-1 columns for every DOF on the path.
         let mut columns: BTreeMap<usize, Vec<f64>> = BTreeMap::new();
         let mut residual = BTreeMap::new();
+        // The retained modes' flexibility sum_k Re(p_k[di] p_k[dj] / -lambda_k) of each DOF
+        // pair, formed once: adjacent elements share a node's DOFs, and the sum is the same
+        // for (di, dj) and (dj, di) bit for bit (each product commutes in IEEE arithmetic).
+        let mut retained: BTreeMap<(usize, usize), f64> = BTreeMap::new();
         for e in e_lo..=e_hi {
             let mid = 0.5 * (mesh.node_x_m[e] + mesh.node_x_m[e + 1]);
             let pt = track.rail_point(mid);
@@ -75,10 +79,12 @@ impl<'a> TrackPath<'a> {
                         return 0.0;
                     }
                     let (di, dj) = (pt.dofs[i], pt.dofs[j]);
-                    let retained: f64 = (0..lambda.len())
-                        .map(|k| (p[(di, k)] * p[(dj, k)] / (-lambda[k])).re)
-                        .sum();
-                    columns[&di][dj] - retained
+                    let sum = *retained.entry((di.min(dj), di.max(dj))).or_insert_with(|| {
+                        (0..lambda.len())
+                            .map(|k| (p[(di, k)] * p[(dj, k)] / (-lambda[k])).re)
+                            .sum::<f64>()
+                    });
+                    columns[&di][dj] - sum
                 })
             });
             residual.insert(e, block);

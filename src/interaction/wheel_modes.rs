@@ -72,6 +72,8 @@ pub struct WheelModes {
     order: Vec<u32>,
     member: Vec<Member>,
     mode: Vec<usize>,
+    /// Largest order n of the states (0 without states).
+    max_order: u32,
     radius_m: f64,
     modes: Vec<ContactMode>,
 }
@@ -144,6 +146,7 @@ impl WheelModes {
                 s.member.push(member);
                 s.mode.push(index);
             }
+            s.max_order = s.max_order.max(m.nodal_diameters);
         }
         Ok(s)
     }
@@ -210,20 +213,30 @@ impl WheelModes {
             .sum()
     }
 
-    /// The angular factor g of each state when the wheel's arc `arc_m` is at the contact.
-    fn angular(&self, arc_m: f64, k: usize) -> f64 {
-        let angle = self.order[k] as f64 * arc_m / self.radius_m;
-        match self.member[k] {
-            Member::Axisymmetric => 1.0,
-            Member::Cos => angle.cos(),
-            Member::Sin => angle.sin(),
+    /// psi_k = psi0_k g_k with the wheel's arc `arc_m` at the contact, written to `out`:
+    /// g_k = cos(n_k theta) or sin(n_k theta) (1 for n = 0), theta = `arc_m` / R, taken from
+    /// the powers e^(i n theta) = (e^(i theta))^n formed by repeated complex multiplication
+    /// into `turns` (scratch), one sin/cos per call instead of one per state. Each product
+    /// adds about one rounding of the unit value, so g is within n eps of cos(n theta) or
+    /// sin(n theta), as close as cos(n * theta) itself, whose rounded argument n theta is off
+    /// by up to n theta eps (unit test: within 1e-13 of it up to n = 40).
+    pub(crate) fn participation(&self, arc_m: f64, turns: &mut Vec<c64>, out: &mut [c64]) {
+        let (sin, cos) = (arc_m / self.radius_m).sin_cos();
+        let step = c64::new(cos, sin);
+        turns.clear();
+        let mut t = c64::new(1.0, 0.0);
+        for _ in 0..=self.max_order {
+            turns.push(t);
+            t *= step;
         }
-    }
-
-    /// psi_k = psi0_k g_k with the wheel's arc `arc_m` at the contact, written to `out`.
-    pub(crate) fn participation(&self, arc_m: f64, out: &mut [c64]) {
         for (k, o) in out.iter_mut().enumerate() {
-            *o = self.psi0[k] * self.angular(arc_m, k);
+            let e = turns[self.order[k] as usize];
+            let g = match self.member[k] {
+                Member::Axisymmetric => 1.0,
+                Member::Cos => e.re,
+                Member::Sin => e.im,
+            };
+            *o = self.psi0[k] * g;
         }
     }
 
@@ -303,8 +316,8 @@ mod tests {
         let arc1 = arc0 + v * h;
         m.steady_state(arc0, v, f0, &mut z0);
         m.steady_state(arc1, v, f0, &mut z1);
-        m.participation(arc0, &mut p0);
-        m.participation(arc1, &mut p1);
+        m.participation(arc0, &mut Vec::new(), &mut p0);
+        m.participation(arc1, &mut Vec::new(), &mut p1);
         let stepped = c.decay * z0[0] + (c.e0 - c.e1) * p0[0] * f0 + c.e1 * p1[0] * f0;
         let q = |z: c64| 2.0 * (m.psi0[0] * z).re;
         let scale = 0.05 * 0.05 * f0 / (2.0 * std::f64::consts::PI * 800.0f64).powi(2);
@@ -343,6 +356,43 @@ mod tests {
         assert!((stat / expected - 1.0).abs() < 1e-6, "{stat} vs {expected}");
         // ... which differs from the standing wheel's U^2 / w_j^2 by (n Omega / w_j)^2 ~ 1.2e-3.
         assert!((stat / (0.01 / (wj * wj)) - 1.0).abs() > 1e-3);
+    }
+
+    #[test]
+    fn participation_from_powers_is_the_cos_and_sin_of_the_angle() {
+        // Orders 0..=40, each with both members; arcs over the whole circumference.
+        let modes: Vec<ContactMode> = (0..=40)
+            .map(|n| ContactMode {
+                frequency_hz: 300.0 + 50.0 * n as f64,
+                damping_ratio: 1e-3,
+                nodal_diameters: n,
+                contact_radial_per_sqrt_kg: 0.1,
+            })
+            .collect();
+        let m = WheelModes::new(&modes, 0.46).unwrap();
+        let mut out = vec![c64::new(0.0, 0.0); m.n_states()];
+        let mut turns = Vec::new();
+        let mut worst: f64 = 0.0;
+        for i in 0..997 {
+            let arc = 2.0 * std::f64::consts::PI * 0.46 * i as f64 / 997.0;
+            m.participation(arc, &mut turns, &mut out);
+            for k in 0..m.n_states() {
+                let angle = m.order[k] as f64 * arc / 0.46;
+                let g = match m.member[k] {
+                    Member::Axisymmetric => 1.0,
+                    Member::Cos => angle.cos(),
+                    Member::Sin => angle.sin(),
+                };
+                worst = worst.max((out[k] - m.psi0[k] * g).norm() / m.psi0[k].norm());
+            }
+        }
+        // About n eps from the powers and n theta eps from the direct angle's rounding: at
+        // most (40 + 40 * 2 pi) eps = 6.4e-14 at n = 40 (measured: 4.4e-14).
+        assert!(
+            worst < 1e-13,
+            "largest difference {worst:e} of the unit amplitude"
+        );
+        assert!(turns.len() == 41);
     }
 
     #[test]
