@@ -69,11 +69,7 @@ impl ModalTrack {
             "shapes are n_dof rows of n_modes"
         );
         let stride = n_modes.next_multiple_of(LANES);
-        let n_dof = if n_modes == 0 {
-            0
-        } else {
-            shapes.len() / n_modes
-        };
+        let n_dof = shapes.len().checked_div(n_modes).unwrap_or(0);
         let mut shapes_re = vec![0.0; n_dof * stride];
         let mut shapes_im = vec![0.0; n_dof * stride];
         for (i, row) in shapes.chunks_exact(n_modes.max(1)).enumerate().take(n_dof) {
@@ -914,7 +910,7 @@ mod tests {
             sums[i].1 += term.abs();
         };
         let mut z_next = Vec::new();
-        for k in 0..t.n_modes {
+        for (k, &p2) in psi2.iter().enumerate() {
             let (psi, e1) = (get(&s.psi, k), get(&s.c.e1, k));
             let z = get(&s.z, k) + e1 * psi * f1;
             let w = t.weight[k];
@@ -923,8 +919,8 @@ mod tests {
                 w * (get(&s.c.acc_shape, k) * (t.lambda[k] * z + psi * f1)).re,
             );
             let zp = get(&s.c.decay, k) * z + get(&s.c.drive, k) * psi * f1;
-            add(1, w * (psi2[k] * zp).re);
-            add(2, w * (psi2[k] * psi2[k] * e1).re);
+            add(1, w * (p2 * zp).re);
+            add(2, w * (p2 * p2 * e1).re);
             z_next.push(zp);
         }
         (z_next, psi2, sums)

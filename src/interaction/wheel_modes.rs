@@ -376,14 +376,14 @@ mod tests {
         for i in 0..997 {
             let arc = 2.0 * std::f64::consts::PI * 0.46 * i as f64 / 997.0;
             m.participation(arc, &mut turns, &mut out);
-            for k in 0..m.n_states() {
+            for (k, o) in out.iter().enumerate() {
                 let angle = m.order[k] as f64 * arc / 0.46;
                 let g = match m.member[k] {
                     Member::Axisymmetric => 1.0,
                     Member::Cos => angle.cos(),
                     Member::Sin => angle.sin(),
                 };
-                worst = worst.max((out[k] - m.psi0[k] * g).norm() / m.psi0[k].norm());
+                worst = worst.max((o - m.psi0[k] * g).norm() / m.psi0[k].norm());
             }
         }
         // About n eps from the powers and n theta eps from the direct angle's rounding: at
@@ -392,7 +392,7 @@ mod tests {
             worst < 1e-13,
             "largest difference {worst:e} of the unit amplitude"
         );
-        assert!(turns.len() == 41);
+        assert_eq!(turns.len(), 41);
     }
 
     #[test]
