@@ -142,15 +142,39 @@ impl Unrolled {
 
     /// Where `t_s` falls: the sample i before it and the fraction f of the way to the next,
     /// both clamped to the span.
-    #[inline]
+    #[inline(always)]
     fn position(&self, t_s: f64) -> (usize, f64) {
         let u = (t_s * self.rate_hz - self.first_index).max(0.0);
         let i = (u as usize).min(self.values.len() - 2);
         (i, (u - i as f64).min(1.0))
     }
 
+    /// [`Unrolled::position`] of every time of `times_s`, the sample into `index` and the
+    /// fraction into `fraction`. The same numbers: u >= 0 (`max` turns a NaN into 0), so
+    /// min(floor u, L) = floor(min(u, L)) for the last start L = len - 2, and the clamp before
+    /// the conversion lets it run on vector registers (through i32 when L fits, else as in
+    /// [`Unrolled::position`]).
+    #[inline(always)]
+    fn positions(&self, times_s: &[f64], index: &mut [usize], fraction: &mut [f64]) {
+        let last = self.values.len() - 2;
+        let out = index.iter_mut().zip(fraction.iter_mut()).zip(times_s);
+        if i32::try_from(last).is_ok() {
+            let last_f = last as f64;
+            for ((i, f), &t) in out {
+                let u = (t * self.rate_hz - self.first_index).max(0.0);
+                let k = u.min(last_f) as i32;
+                *i = k as usize;
+                *f = (u - f64::from(k)).min(1.0);
+            }
+        } else {
+            for ((i, f), &t) in out {
+                (*i, *f) = self.position(t);
+            }
+        }
+    }
+
     /// (1 - f) e_i + f e_{i+1}.
-    #[inline]
+    #[inline(always)]
     fn value(&self, i: usize, f: f64) -> f64 {
         self.values[i] * (1.0 - f) + self.values[i + 1] * f
     }
@@ -620,6 +644,7 @@ impl SourcePath {
     /// One division w = 1 / (a b q) gives u = a^2 q w, the factor g rho0 c0 / (4 pi) b^3 w
     /// and, for the dipole, 3 (d / r)^2 = 3 d^2 / c0^2 (b^2 q w)^2. One loop without branches
     /// per directivity, so that the square roots and the division run on vector registers.
+    #[inline(always)]
     fn geometry(&self, offset_m: f64, times_s: &[f64], gain: &mut [f64], emitted_s: &mut [f64]) {
         let (v, c0, d2) = (self.speed_m_s, self.sound_speed_m_s, self.distance2_m2);
         let (c2v, k_g) = (c0 * c0 - v * v, self.ground_factor);
@@ -683,11 +708,9 @@ fn envelopes_over_emission(
 const TIMES_PER_BLOCK: usize = 512;
 
 /// p_A^2(t) of each emission, Pa^2: sum over the kept sources of W_A e(t - u) times the
-/// propagation factor ([`SourcePath::geometry`]). Blocks of reception times run in parallel;
-/// within a block the sources in their order, the geometry of a source computed once for
-/// all emissions and where its emission times fall once per envelope layout (the envelopes
-/// of one run share their sample times), so that every sample's sum runs over the sources
-/// in the same order whatever the threads.
+/// propagation factor ([`SourcePath::geometry`]). Blocks of reception times run in parallel
+/// ([`SumOverSources::block`]); every sample's sum runs over the sources in the same order
+/// whatever the threads.
 fn sum_over_sources(
     sources: &KeptSources,
     unrolled: &[Option<Unrolled>],
@@ -695,53 +718,12 @@ fn sum_over_sources(
     grid: TimeGrid,
 ) -> Vec<Vec<f64>> {
     use rayon::prelude::*;
-    let mut layouts: Vec<&Unrolled> = Vec::new();
-    let layout_of: Vec<Option<usize>> = unrolled
-        .iter()
-        .map(|env| {
-            let env = env.as_ref()?;
-            Some(match layouts.iter().position(|l| l.same_layout(env)) {
-                Some(l) => l,
-                None => {
-                    layouts.push(env);
-                    layouts.len() - 1
-                }
-            })
-        })
-        .collect();
+    let sum = SumOverSources::new(sources, unrolled, path);
     let time_s = grid.times_s();
     let ne = unrolled.len();
     let blocks: Vec<Vec<f64>> = time_s
         .par_chunks(TIMES_PER_BLOCK)
-        .map(|times| {
-            let len = times.len();
-            let mut out = vec![0.0; len * ne];
-            let mut gain = [0.0; TIMES_PER_BLOCK];
-            let mut emitted = [0.0; TIMES_PER_BLOCK];
-            let (gain, emitted) = (&mut gain[..len], &mut emitted[..len]);
-            let mut positions = vec![vec![(0, 0.0); len]; layouts.len()];
-            for (k, &o) in sources.offsets_m.iter().enumerate() {
-                path.geometry(o, times, gain, emitted);
-                for (layout, at) in layouts.iter().zip(&mut positions) {
-                    for (at, &te) in at.iter_mut().zip(&*emitted) {
-                        *at = layout.position(te);
-                    }
-                }
-                let cases = unrolled.iter().zip(&layout_of).zip(&sources.power_w);
-                for (acc, ((env, layout), p)) in out.chunks_exact_mut(len).zip(cases) {
-                    let p = p[k];
-                    match (env, layout) {
-                        (Some(env), Some(l)) => acc
-                            .iter_mut()
-                            .zip(&*gain)
-                            .zip(&positions[*l])
-                            .for_each(|((a, g), &(i, f))| *a += p * env.value(i, f) * g),
-                        _ => acc.iter_mut().zip(&*gain).for_each(|(a, g)| *a += p * g),
-                    }
-                }
-            }
-            out
-        })
+        .map(|times| sum.block(times))
         .collect();
     (0..ne)
         .map(|e| {
@@ -755,6 +737,119 @@ fn sum_over_sources(
                 .collect()
         })
         .collect()
+}
+
+/// The inputs of the sum over sources, with the envelopes grouped by their sample times
+/// (the envelopes of one run share them, so where an emission time falls is found once per
+/// layout, not once per emission).
+struct SumOverSources<'a> {
+    sources: &'a KeptSources,
+    unrolled: &'a [Option<Unrolled>],
+    path: &'a SourcePath,
+    /// The distinct layouts of the envelopes.
+    layouts: Vec<&'a Unrolled>,
+    /// The layout of each emission's envelope (`None`: constant power).
+    layout_of: Vec<Option<usize>>,
+    /// Whether the CPU has AVX2 (then [`SumOverSources::block`] runs compiled for it).
+    avx2: bool,
+}
+
+impl<'a> SumOverSources<'a> {
+    fn new(
+        sources: &'a KeptSources,
+        unrolled: &'a [Option<Unrolled>],
+        path: &'a SourcePath,
+    ) -> Self {
+        let mut layouts: Vec<&Unrolled> = Vec::new();
+        let layout_of = unrolled
+            .iter()
+            .map(|env| {
+                let env = env.as_ref()?;
+                Some(match layouts.iter().position(|l| l.same_layout(env)) {
+                    Some(l) => l,
+                    None => {
+                        layouts.push(env);
+                        layouts.len() - 1
+                    }
+                })
+            })
+            .collect();
+        #[cfg(target_arch = "x86_64")]
+        let avx2 = std::is_x86_feature_detected!("avx2");
+        #[cfg(not(target_arch = "x86_64"))]
+        let avx2 = false;
+        Self {
+            sources,
+            unrolled,
+            path,
+            layouts,
+            layout_of,
+            avx2,
+        }
+    }
+
+    /// p_A^2 of each emission at the reception times `times` (at most [`TIMES_PER_BLOCK`]),
+    /// emission after emission. On an x86-64 CPU with AVX2 the same code runs compiled for it
+    /// (four lanes instead of SSE2's two in the geometry and position loops); Rust never
+    /// fuses a multiply and an add, so each lane performs the same IEEE operations in the
+    /// same order and the sums are bit-identical either way (unit test).
+    fn block(&self, times: &[f64]) -> Vec<f64> {
+        #[cfg(target_arch = "x86_64")]
+        if self.avx2 {
+            // SAFETY: the CPU supports AVX2 (detected by `SumOverSources::new`).
+            return unsafe { self.block_avx2(times) };
+        }
+        self.block_portable(times)
+    }
+
+    /// [`SumOverSources::block`] compiled for AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn block_avx2(&self, times: &[f64]) -> Vec<f64> {
+        self.block_with(times)
+    }
+
+    /// [`SumOverSources::block`] for the build's baseline instruction set.
+    fn block_portable(&self, times: &[f64]) -> Vec<f64> {
+        self.block_with(times)
+    }
+
+    /// The block's sum: per source (in their order) the geometry once for all emissions,
+    /// where its emission times fall once per envelope layout, then each emission's terms.
+    #[inline(always)]
+    fn block_with(&self, times: &[f64]) -> Vec<f64> {
+        let len = times.len();
+        let ne = self.unrolled.len();
+        let mut out = vec![0.0; len * ne];
+        let mut gain = [0.0; TIMES_PER_BLOCK];
+        let mut emitted = [0.0; TIMES_PER_BLOCK];
+        let (gain, emitted) = (&mut gain[..len], &mut emitted[..len]);
+        let mut index = vec![vec![0usize; len]; self.layouts.len()];
+        let mut fraction = vec![vec![0.0; len]; self.layouts.len()];
+        for (k, &o) in self.sources.offsets_m.iter().enumerate() {
+            self.path.geometry(o, times, gain, emitted);
+            for ((layout, i), f) in self.layouts.iter().zip(&mut index).zip(&mut fraction) {
+                layout.positions(emitted, i, f);
+            }
+            let cases = self
+                .unrolled
+                .iter()
+                .zip(&self.layout_of)
+                .zip(&self.sources.power_w);
+            for (acc, ((env, layout), p)) in out.chunks_exact_mut(len).zip(cases) {
+                let p = p[k];
+                match (env, layout) {
+                    (Some(env), Some(l)) => acc
+                        .iter_mut()
+                        .zip(&*gain)
+                        .zip(index[*l].iter().zip(&fraction[*l]))
+                        .for_each(|((a, g), (&i, &f))| *a += p * env.value(i, f) * g),
+                    _ => acc.iter_mut().zip(&*gain).for_each(|(a, g)| *a += p * g),
+                }
+            }
+        }
+        out
+    }
 }
 
 #[cfg(test)]
@@ -926,6 +1021,65 @@ mod tests {
                 u.at(t),
                 env.at(t)
             );
+        }
+    }
+
+    #[test]
+    fn the_vector_paths_give_the_scalar_numbers_bit_for_bit() {
+        // Where emission times fall: the batch form against the one-time form, inside the
+        // span, before it, beyond it and at infinity.
+        let env = EmissionEnvelope::new(0.1, &[1.0, 3.0, 0.0, 2.0, 5.0]).unwrap();
+        let u = env.unrolled((-0.73, 0.41));
+        let times: Vec<f64> = (0..1500)
+            .map(|i| -1.0 + i as f64 * 1.1e-3)
+            .chain([f64::INFINITY, f64::NEG_INFINITY, -0.73, 0.41])
+            .collect();
+        let (mut index, mut fraction) = (vec![0; times.len()], vec![0.0; times.len()]);
+        u.positions(&times, &mut index, &mut fraction);
+        for ((&t, &i), &f) in times.iter().zip(&index).zip(&fraction) {
+            let (i0, f0) = u.position(t);
+            assert_eq!((i, f.to_bits()), (i0, f0.to_bits()), "t = {t}");
+        }
+        // The sum over sources: the build for the CPU (AVX2 where it has it) against the
+        // baseline instruction set, two envelopes of one layout and a constant emission.
+        let pulse: Vec<f64> = (0..50).map(|i| 1.0 + (i % 7) as f64).collect();
+        let ramp: Vec<f64> = (0..50).map(|i| i as f64).collect();
+        let offsets: Vec<f64> = (0..9).map(|k| -2.0 + 0.45 * k as f64).collect();
+        let band = |k: usize| vec![1e-4 * (1 + k) as f64, 2e-5];
+        let emission = |envelope| Emission {
+            band_power_w: (0..offsets.len()).map(band).collect(),
+            envelope,
+        };
+        let e = [
+            emission(Some(EmissionEnvelope::new(0.07, &pulse).unwrap())),
+            emission(None),
+            emission(Some(EmissionEnvelope::new(0.07, &ramp).unwrap())),
+        ];
+        let g = geometry(Ground::Reflecting);
+        let grid = grid(-3.0, 3.0, 1e-3);
+        for directivity in [Directivity::Omni, Directivity::LateralDipole] {
+            let kept = KeptSources::select(&offsets, &e, &[500.0, 2000.0]);
+            let path = SourcePath {
+                speed_m_s: 30.0,
+                sound_speed_m_s: 343.0,
+                distance2_m2: 6.75f64.powi(2) + 1.2f64.powi(2),
+                lateral_m: 6.75,
+                ground_factor: power_to_pressure_squared(415.0, 1.0, g.ground),
+                directivity,
+            };
+            let unrolled = envelopes_over_emission(&e, &kept.offsets_m, &path, grid);
+            let sum = SumOverSources::new(&kept, &unrolled, &path);
+            assert_eq!(sum.layouts.len(), 1);
+            for times in grid.times_s().chunks(TIMES_PER_BLOCK) {
+                let fast: Vec<u64> = sum.block(times).iter().map(|v| v.to_bits()).collect();
+                let base: Vec<u64> = sum
+                    .block_portable(times)
+                    .iter()
+                    .map(|v| v.to_bits())
+                    .collect();
+                assert_eq!(fast, base);
+                assert!(sum.block(times).iter().all(|v| v.is_finite() && *v >= 0.0));
+            }
         }
     }
 
