@@ -8,7 +8,7 @@
 //! ([`crate::track::ModalCache::directory`]); without one no file is read or written.
 
 use crate::cache_bytes::Header;
-use std::io::Write;
+use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 
 /// The kinds of cache file, each named `<prefix><key>.bin` in the cache directory.
@@ -130,21 +130,23 @@ impl std::fmt::Display for CacheStatus {
 }
 
 /// The value cached in `path` (`None`: no cache, [`CacheStatus::Disabled`]): `decode` of the
-/// file's bytes when the file exists and decodes (its error is the reason it is not trusted),
-/// otherwise `compute()`, whose result is written through `encode` (atomically: a reader
-/// never sees a partial file). Only `compute`'s error is an error: a cache that cannot be
-/// read or written costs time, never the result.
+/// open file and its length in bytes when the file exists and decodes (its error is the
+/// reason it is not trusted; `crate::cache_bytes::decode_stream` reads it through a small
+/// buffer), otherwise `compute()`, whose result is written through `encode` (atomically: a
+/// reader never sees a partial file). Only `compute`'s error is an error: a cache that cannot
+/// be read or written costs time, never the result.
 pub(crate) fn load_or_compute<T, E>(
     path: Option<PathBuf>,
-    decode: impl FnOnce(&[u8]) -> Result<T, String>,
+    decode: impl FnOnce(&mut dyn Read, u64) -> Result<T, String>,
     compute: impl FnOnce() -> Result<T, E>,
     encode: impl FnOnce(&T) -> Vec<u8>,
 ) -> Result<(T, CacheStatus), E> {
     let Some(path) = path else {
         return Ok((compute()?, CacheStatus::Disabled));
     };
-    let previous = match std::fs::read(&path) {
-        Ok(bytes) => match decode(&bytes) {
+    let opened = std::fs::File::open(&path).and_then(|f| Ok((f.metadata()?.len(), f)));
+    let previous = match opened {
+        Ok((len, mut file)) => match decode(&mut file, len) {
             Ok(value) => return Ok((value, CacheStatus::Hit(path))),
             Err(reason) => Some(reason),
         },
@@ -191,7 +193,10 @@ pub fn clear(dir: &Path) -> Result<usize, std::io::Error> {
 mod tests {
     use super::*;
 
-    fn decode(bytes: &[u8]) -> Result<u32, String> {
+    fn decode(src: &mut dyn Read, len: u64) -> Result<u32, String> {
+        let mut bytes = Vec::new();
+        src.read_to_end(&mut bytes).map_err(|e| e.to_string())?;
+        assert_eq!(bytes.len() as u64, len);
         let b: [u8; 4] = bytes.try_into().map_err(|_| "truncated file".to_string())?;
         Ok(u32::from_le_bytes(b))
     }

@@ -18,7 +18,7 @@
 use super::field::TrackTransfer;
 use super::moving::{LoadNodes, MovingGeometry, MovingSolve, MovingTransfer, Observations, Region};
 use super::{NoiseError, NoiseSpec, NoiseStage};
-use crate::cache_bytes::{Reader, Writer, f64_at};
+use crate::cache_bytes::{Reader, Writer, decode_bytes, decode_stream, f64_at};
 use crate::disk_cache::{CacheKind, load_or_compute};
 use crate::scenario::RailRadiation;
 use crate::signal::ThirdOctaveBand;
@@ -55,7 +55,10 @@ impl NoiseStage {
         let key = stage_cache_key(spec);
         let (mut stage, status) = load_or_compute(
             dir.map(|d| CacheKind::NoiseStage.file(d, &key)),
-            |bytes| decode(bytes, &key, spec),
+            |src, len| {
+                let header = CacheKind::NoiseStage.header(&key);
+                decode_stream(src, len, &header, |r| decode_body(r, spec))
+            },
             || Self::new(spec),
             |stage| encode(stage, &key),
         )?;
@@ -91,26 +94,32 @@ pub fn encode(stage: &NoiseStage, key: &str) -> Vec<u8> {
 
 /// Deserialise and check the stage of `spec` stored under `key`.
 pub fn decode(bytes: &[u8], key: &str, spec: &NoiseSpec) -> Result<NoiseStage, String> {
-    let mut r = Reader::open(bytes, &CacheKind::NoiseStage.header(key))?;
+    decode_bytes(bytes, &CacheKind::NoiseStage.header(key), |r| {
+        decode_body(r, spec)
+    })
+}
+
+/// The body of a stage file (after its key) for `spec`.
+fn decode_body(r: &mut Reader, spec: &NoiseSpec) -> Result<NoiseStage, String> {
     let track_length_m = r.f64()?;
     let track_dofs = r.usize()?;
-    let transfer = get_transfer(&mut r)?;
-    let geometry = get_geometry(&mut r)?;
-    let n_solves = count(&mut r, 8)?;
+    let transfer = get_transfer(r)?;
+    let geometry = get_geometry(r)?;
+    let n_solves = count(r, 8)?;
     if n_solves != transfer.freqs_hz.len() {
         return Err("inconsistent size".into());
     }
     let mut solves = Vec::with_capacity(n_solves);
     for _ in 0..n_solves {
         solves.push(MovingSolve {
-            rail_wavenumber: get_mat(&mut r)?,
-            rail_2d: get_mat(&mut r)?,
-            sleeper: get_mat(&mut r)?,
-            c_left: get_mat(&mut r)?,
-            c_right: get_mat(&mut r)?,
-            rail: get_observations(&mut r)?,
-            sleepers: get_observations(&mut r)?,
-            receptance: get_mat(&mut r)?,
+            rail_wavenumber: get_mat(r)?,
+            rail_2d: get_mat(r)?,
+            sleeper: get_mat(r)?,
+            c_left: get_mat(r)?,
+            c_right: get_mat(r)?,
+            rail: get_observations(r)?,
+            sleepers: get_observations(r)?,
+            receptance: get_mat(r)?,
         });
     }
     if r.position() != r.len() {

@@ -11,7 +11,7 @@ use super::TrackError;
 use super::assembly::TrackModel;
 use super::modal::ModalBasis;
 use super::spec::TrackSpec;
-use crate::cache_bytes::{Reader, Writer, f64_at};
+use crate::cache_bytes::{Reader, Writer, decode_bytes, decode_stream, f64_at};
 pub use crate::disk_cache::CacheStatus;
 use crate::disk_cache::{CacheKind, load_or_compute};
 use crate::scenario::ModesConfig;
@@ -122,51 +122,47 @@ pub fn encode(basis: &ModalBasis, key: &str) -> Vec<u8> {
 
 /// Deserialise and check a basis for `key` and a track of `n_dof` DOFs.
 pub fn decode(bytes: &[u8], key: &str, n_dof: usize) -> Result<ModalBasis, String> {
-    let mut r = Reader::open(bytes, &CacheKind::TrackModes.header(key))?;
+    decode_bytes(bytes, &CacheKind::TrackModes.header(key), |r| {
+        decode_body(r, n_dof)
+    })
+}
+
+/// The body of a basis file (after its key) for a track of `n_dof` DOFs, read in one pass:
+/// each stored mode's eigenvalue, then its shape written straight into its column (and the
+/// conjugate column of a pair's second member) of a matrix with room for every column.
+fn decode_body(r: &mut Reader, n_dof: usize) -> Result<ModalBasis, String> {
     let n = r.u64()? as usize;
     if n != n_dof {
         return Err(format!("{n} DOFs, the track has {n_dof}"));
     }
     let n_real = r.u64()? as usize;
     let n_stored = r.u64()? as usize;
-    let expected = r.position() + 8 + 8 * n_real + n_stored * (n + 1) * 16;
-    if expected != r.len() {
+    let expected = n_stored
+        .checked_mul(n + 1)
+        .and_then(|x| x.checked_mul(16))
+        .and_then(|x| x.checked_add(8 * n_real))
+        .and_then(|x| x.checked_add(r.position() + 8));
+    if expected != Some(r.len()) {
         return Err("inconsistent size".into());
     }
     let max_frequency_hz = r.f64()?;
     let undamped_hz = r.f64s(n_real)?;
-    // First the eigenvalues (a pair's second member is the conjugate of the stored one), so
-    // that the modes are written once, straight into their matrix.
-    let mut eigenvalues = Vec::new();
-    let mut scan = r.clone();
+    let mut eigenvalues = Vec::with_capacity(2 * n_stored);
+    let mut modes = Mat::<c64>::with_capacity(n, 2 * n_stored);
     for _ in 0..n_stored {
-        let lam = c64::new(scan.f64()?, scan.f64()?);
-        scan.take(16 * n)?;
+        let lam = c64::new(r.f64()?, r.f64()?);
+        if !lam.re.is_finite() || !lam.im.is_finite() {
+            return Err("non-finite eigenvalue".into());
+        }
+        let raw = r.take(16 * n)?;
+        let shape = |i: usize| c64::new(f64_at(raw, 2 * i), f64_at(raw, 2 * i + 1));
+        let j = eigenvalues.len();
+        modes.resize_with(n, j + 1, |i, _| shape(i));
         eigenvalues.push(lam);
         if lam.im > 0.0 {
+            modes.resize_with(n, j + 2, |i, _| shape(i).conj());
             eigenvalues.push(lam.conj());
         }
-    }
-    if eigenvalues
-        .iter()
-        .any(|l| !l.re.is_finite() || !l.im.is_finite())
-    {
-        return Err("non-finite eigenvalue".into());
-    }
-    let mut modes = Mat::<c64>::zeros(n, eigenvalues.len());
-    let mut j = 0;
-    for _ in 0..n_stored {
-        r.take(16)?; // the eigenvalue, read above
-        let pair = eigenvalues[j].im > 0.0;
-        let raw = r.take(16 * n)?;
-        for i in 0..n {
-            let z = c64::new(f64_at(raw, 2 * i), f64_at(raw, 2 * i + 1));
-            modes[(i, j)] = z;
-            if pair {
-                modes[(i, j + 1)] = z.conj();
-            }
-        }
-        j += if pair { 2 } else { 1 };
     }
     Ok(ModalBasis {
         max_frequency_hz,
@@ -189,7 +185,10 @@ impl ModalBasis {
     ) -> Result<(ModalBasis, CacheStatus), TrackError> {
         load_or_compute(
             dir.map(|d| CacheKind::TrackModes.file(d, key)),
-            |bytes| decode(bytes, key, track.n_dof()),
+            |src, len| {
+                let header = CacheKind::TrackModes.header(key);
+                decode_stream(src, len, &header, |r| decode_body(r, track.n_dof()))
+            },
             || ModalBasis::compute(track, max_frequency_hz),
             |basis| encode(basis, key),
         )

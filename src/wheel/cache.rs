@@ -12,7 +12,7 @@
 
 use super::WheelError;
 use super::modal::{HarmonicSummary, WheelModalBasis, WheelSpec};
-use crate::cache_bytes::{Reader, Writer};
+use crate::cache_bytes::{Reader, Writer, decode_bytes, decode_stream};
 use crate::disk_cache::{CacheKind, CacheStatus, load_or_compute};
 use sha2::{Digest, Sha256};
 use std::path::Path;
@@ -78,7 +78,13 @@ pub fn encode(basis: &WheelModalBasis, key: &str) -> Vec<u8> {
 
 /// Deserialise and check a basis for `key` and `spec`.
 pub fn decode(bytes: &[u8], key: &str, spec: &WheelSpec) -> Result<WheelModalBasis, String> {
-    let mut r = Reader::open(bytes, &CacheKind::WheelModes.header(key))?;
+    decode_bytes(bytes, &CacheKind::WheelModes.header(key), |r| {
+        decode_body(r, spec)
+    })
+}
+
+/// The body of a basis file (after its key) for `spec`.
+fn decode_body(r: &mut Reader, spec: &WheelSpec) -> Result<WheelModalBasis, String> {
     let nn = r.u64()? as usize;
     let nh = r.u64()? as usize;
     let nm = r.u64()? as usize;
@@ -126,7 +132,10 @@ impl WheelModalBasis {
         let key = cache_key(spec);
         load_or_compute(
             dir.map(|d| CacheKind::WheelModes.file(d, &key)),
-            |bytes| decode(bytes, &key, spec),
+            |src, len| {
+                let header = CacheKind::WheelModes.header(&key);
+                decode_stream(src, len, &header, |r| decode_body(r, spec))
+            },
             || Self::compute(spec),
             |basis| encode(basis, &key),
         )

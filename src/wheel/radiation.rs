@@ -29,7 +29,7 @@
 use super::WheelError;
 use super::modal::WheelModalBasis;
 use crate::bem::{Air, BemOptions, Generator, HarmonicLoad, NormalVelocity, RadiationSolver};
-use crate::cache_bytes::{Reader, Writer};
+use crate::cache_bytes::{Reader, Writer, decode_stream};
 use crate::disk_cache::{CacheKind, CacheStatus, load_or_compute};
 use faer::c64;
 use rayon::prelude::*;
@@ -278,8 +278,7 @@ fn encode(r: &WheelRadiation, key: &str) -> Vec<u8> {
     b.finish()
 }
 
-fn decode(bytes: &[u8], key: &str, basis: &WheelModalBasis) -> Result<WheelRadiation, String> {
-    let mut r = Reader::open(bytes, &CacheKind::WheelRadiation.header(key))?;
+fn decode_body(r: &mut Reader, basis: &WheelModalBasis) -> Result<WheelRadiation, String> {
     let nf = r.usize()?;
     if nf > r.len() / 8 {
         return Err("inconsistent size".into());
@@ -343,7 +342,10 @@ impl WheelRadiation {
         let key = radiation_cache_key(basis, &air, &options, frequencies_hz);
         load_or_compute(
             dir.map(|d| CacheKind::WheelRadiation.file(d, &key)),
-            |bytes| decode(bytes, &key, basis),
+            |src, len| {
+                let header = CacheKind::WheelRadiation.header(&key);
+                decode_stream(src, len, &header, |r| decode_body(r, basis))
+            },
             || Self::compute(basis, air, options, frequencies_hz),
             |r| encode(r, &key),
         )
