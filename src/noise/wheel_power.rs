@@ -526,25 +526,29 @@ impl BandPowers {
 
     /// Adds `weight` Re(x_p^* W_pq x_q) for every pair of one order's modes to band `b`:
     /// to the axial or radial family (`axial[p]`), half to each between families, and the
-    /// terms p != q also to the cross-mode power.
+    /// terms p != q also to the cross-mode power. The three sums run in local variables (the
+    /// same additions in the same order as into the band's entries, without a store and a
+    /// load per term).
     fn accumulate(&mut self, b: usize, x: &[c64], w: &[c64], axial: &[bool], weight: f64) {
         let mo = x.len();
+        let (mut ax, mut ra, mut cr) = (self.axial[b], self.radial[b], self.cross[b]);
         for (p, (xp, &fa)) in x.iter().zip(axial).enumerate() {
             let row = &w[p * mo..(p + 1) * mo];
             for (q, ((xq, &fb), wpq)) in x.iter().zip(axial).zip(row).enumerate() {
                 let term = (xp.conj() * wpq * xq).re * weight;
                 match (fa, fb) {
-                    (true, true) => self.axial[b] += term,
-                    (false, false) => self.radial[b] += term,
+                    (true, true) => ax += term,
+                    (false, false) => ra += term,
                     _ => {
-                        self.axial[b] += 0.5 * term;
-                        self.radial[b] += 0.5 * term;
+                        ax += 0.5 * term;
+                        ra += 0.5 * term;
                     }
                 }
                 if p != q {
-                    self.cross[b] += term;
+                    cr += term;
                 }
             }
         }
+        (self.axial[b], self.radial[b], self.cross[b]) = (ax, ra, cr);
     }
 }
