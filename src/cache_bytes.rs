@@ -219,22 +219,12 @@ impl Reader<'_> {
     }
 
     /// The next `n` bytes.
+    #[inline]
     pub(crate) fn take(&mut self, n: usize) -> Result<&[u8], String> {
         let pos = self.pos.checked_add(n).filter(|&e| e <= self.len);
         let pos = pos.ok_or("truncated file")?;
         if self.end - self.start < n {
-            self.buf.copy_within(self.start..self.end, 0);
-            self.end -= self.start;
-            self.start = 0;
-            let size = n.max(self.chunk);
-            if self.buf.len() < size {
-                self.buf.resize(size, 0);
-            }
-            while self.end < n {
-                if !self.read_more()? {
-                    return Err("truncated file".into());
-                }
-            }
+            self.refill(n)?;
         }
         let s = &self.buf[self.start..self.start + n];
         self.start += n;
@@ -242,7 +232,27 @@ impl Reader<'_> {
         Ok(s)
     }
 
+    /// Move the unconsumed bytes to the front of the buffer and read until it holds `n`
+    /// (the caller checked that the file has them).
+    #[inline(never)]
+    fn refill(&mut self, n: usize) -> Result<(), String> {
+        self.buf.copy_within(self.start..self.end, 0);
+        self.end -= self.start;
+        self.start = 0;
+        let size = n.max(self.chunk);
+        if self.buf.len() < size {
+            self.buf.resize(size, 0);
+        }
+        while self.end < n {
+            if !self.read_more()? {
+                return Err("truncated file".into());
+            }
+        }
+        Ok(())
+    }
+
     /// The next little-endian u64.
+    #[inline]
     pub(crate) fn u64(&mut self) -> Result<u64, String> {
         let s = self.take(8)?;
         Ok(u64::from_le_bytes(
@@ -251,11 +261,13 @@ impl Reader<'_> {
     }
 
     /// The next u64 as a size.
+    #[inline]
     pub(crate) fn usize(&mut self) -> Result<usize, String> {
         usize::try_from(self.u64()?).map_err(|_| "inconsistent size".to_string())
     }
 
     /// The next f64, exact bits.
+    #[inline]
     pub(crate) fn f64(&mut self) -> Result<f64, String> {
         Ok(f64::from_bits(self.u64()?))
     }

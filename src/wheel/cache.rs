@@ -12,7 +12,7 @@
 
 use super::WheelError;
 use super::modal::{HarmonicSummary, WheelModalBasis, WheelSpec};
-use crate::cache_bytes::{Reader, Writer, decode_bytes, decode_stream};
+use crate::cache_bytes::{Reader, Writer, decode_bytes, decode_stream, f64_at};
 use crate::disk_cache::{CacheKind, CacheStatus, load_or_compute};
 use sha2::{Digest, Sha256};
 use std::path::Path;
@@ -108,10 +108,10 @@ fn decode_body(r: &mut Reader, spec: &WheelSpec) -> Result<WheelModalBasis, Stri
     for _ in 0..nm {
         let n = r.u64()? as usize;
         let lam = r.f64()?;
-        let mut s = Vec::with_capacity(nn);
-        for _ in 0..nn {
-            s.push([r.f64()?, r.f64()?, r.f64()?]);
-        }
+        let bytes = r.take(nn.checked_mul(24).ok_or("inconsistent size")?)?;
+        let s: Vec<[f64; 3]> = (0..nn)
+            .map(|i| std::array::from_fn(|c| f64_at(bytes, 3 * i + c)))
+            .collect();
         if !lam.is_finite() || s.iter().flatten().any(|x| !x.is_finite()) {
             return Err("non-finite value".into());
         }
