@@ -55,24 +55,40 @@ impl<'a> TrackPath<'a> {
         let lambda = basis.eigenvalues();
         let p = basis.modes();
         let n = track.n_dof();
-        // K^-1 columns for every DOF on the path.
-        let mut columns: BTreeMap<usize, Vec<f64>> = BTreeMap::new();
+        let points: Vec<_> = (e_lo..=e_hi)
+            .map(|e| {
+                let mid = 0.5 * (mesh.node_x_m[e] + mesh.node_x_m[e + 1]);
+                (e, track.rail_point(mid))
+            })
+            .collect();
+        // The DOFs on the path (those with a non-zero weight), each with its column below.
+        let mut column_of: BTreeMap<usize, usize> = BTreeMap::new();
+        for (_, pt) in &points {
+            for (&d, &w) in pt.dofs.iter().zip(&pt.weights) {
+                if w != 0.0 && !column_of.contains_key(&d) {
+                    column_of.insert(d, column_of.len());
+                }
+            }
+        }
+        // K^-1 e_d for every path DOF d, by one multi-column solve (the simplicial factor's
+        // substitutions treat each column alone, in the same order as a one-column solve).
+        let mut inverse_columns = faer::Mat::<f64>::zeros(n, column_of.len());
+        for (&d, &c) in &column_of {
+            inverse_columns[(d, c)] = 1.0;
+        }
+        track.static_factor().solve_in_place(&mut inverse_columns);
+        // Each path DOF's row of the mode shapes, contiguous, and -lambda_k once.
+        let rows: BTreeMap<usize, Vec<c64>> = column_of
+            .keys()
+            .map(|&d| (d, (0..lambda.len()).map(|k| p[(d, k)]).collect()))
+            .collect();
+        let neg_lambda: Vec<c64> = lambda.iter().map(|&l| -l).collect();
         let mut residual = BTreeMap::new();
         // The retained modes' flexibility sum_k Re(p_k[di] p_k[dj] / -lambda_k) of each DOF
         // pair, formed once: adjacent elements share a node's DOFs, and the sum is the same
         // for (di, dj) and (dj, di) bit for bit (each product commutes in IEEE arithmetic).
         let mut retained: BTreeMap<(usize, usize), f64> = BTreeMap::new();
-        for e in e_lo..=e_hi {
-            let mid = 0.5 * (mesh.node_x_m[e] + mesh.node_x_m[e + 1]);
-            let pt = track.rail_point(mid);
-            for (&d, &w) in pt.dofs.iter().zip(&pt.weights) {
-                if w != 0.0 && !columns.contains_key(&d) {
-                    let mut rhs = faer::Mat::<f64>::zeros(n, 1);
-                    rhs[(d, 0)] = 1.0;
-                    let u = track.static_factor().solve(&rhs);
-                    columns.insert(d, (0..n).map(|i| u[(i, 0)]).collect());
-                }
-            }
+        for (e, pt) in points {
             let block: [[f64; 4]; 4] = std::array::from_fn(|i| {
                 std::array::from_fn(|j| {
                     if pt.weights[i] == 0.0 || pt.weights[j] == 0.0 {
@@ -80,11 +96,14 @@ impl<'a> TrackPath<'a> {
                     }
                     let (di, dj) = (pt.dofs[i], pt.dofs[j]);
                     let sum = *retained.entry((di.min(dj), di.max(dj))).or_insert_with(|| {
-                        (0..lambda.len())
-                            .map(|k| (p[(di, k)] * p[(dj, k)] / (-lambda[k])).re)
+                        let (ri, rj) = (&rows[&di], &rows[&dj]);
+                        ri.iter()
+                            .zip(rj)
+                            .zip(&neg_lambda)
+                            .map(|((&a, &b), &l)| (a * b / l).re)
                             .sum::<f64>()
                     });
-                    columns[&di][dj] - sum
+                    inverse_columns[(dj, column_of[&di])] - sum
                 })
             });
             residual.insert(e, block);
