@@ -301,8 +301,15 @@ pub fn write_noise_files(
     case: &str,
 ) -> Result<()> {
     let columns: Vec<(&str, &NoiseResults)> = models.iter().chain(baseline).copied().collect();
-    write_string_atomic(&dir.join(NOISE_FILES[0]), &sound_power_csv(&columns)?)?;
-    let charts = sound_power_charts(models, baseline, case)?;
-    LineChart::save_panels_png_and_svg(&charts, 1, dir, "sound_power")?;
-    save_vibration_field(&dir.join(NOISE_FILES[3]), models)
+    // The sound-power files and the vibration field in parallel (each file as written
+    // alone); the first error in file order is returned.
+    let (sound_power, field) = rayon::join(
+        || {
+            write_string_atomic(&dir.join(NOISE_FILES[0]), &sound_power_csv(&columns)?)?;
+            let charts = sound_power_charts(models, baseline, case)?;
+            LineChart::save_panels_png_and_svg(&charts, 1, dir, "sound_power")
+        },
+        || save_vibration_field(&dir.join(NOISE_FILES[3]), models),
+    );
+    sound_power.and(field)
 }

@@ -410,16 +410,48 @@ impl RunPlots<'_> {
     }
 
     /// Write all four plots as `STEM.png` and `STEM.svg` in `dir` (the two time plots as
-    /// two panels, one above the other); returns the paths.
+    /// two panels, one above the other); returns the paths. The four plots are rendered in
+    /// parallel (each file's bytes are those of a serial render); the first error in
+    /// [`PLOT_STEMS`] order is returned.
     pub fn write_all(&self, dir: &Path) -> Result<Vec<PathBuf>> {
-        let [force_impact, force_whole] = self.force_time_charts()?;
-        let [acc_impact, acc_whole] = self.acceleration_time_charts()?;
-        LineChart::save_panels_png_and_svg(&[force_impact, force_whole], 1, dir, PLOT_STEMS[0])?;
-        self.force_spectrum_chart()?
-            .save_png_and_svg(dir, PLOT_STEMS[1])?;
-        self.acceleration_spectrum_chart()?
-            .save_png_and_svg(dir, PLOT_STEMS[2])?;
-        LineChart::save_panels_png_and_svg(&[acc_impact, acc_whole], 1, dir, PLOT_STEMS[3])?;
+        let ((force_time, force_spectrum), (acc_spectrum, acc_time)) = rayon::join(
+            || {
+                rayon::join(
+                    || {
+                        LineChart::save_panels_png_and_svg(
+                            &self.force_time_charts()?,
+                            1,
+                            dir,
+                            PLOT_STEMS[0],
+                        )
+                    },
+                    || {
+                        self.force_spectrum_chart()?
+                            .save_png_and_svg(dir, PLOT_STEMS[1])
+                    },
+                )
+            },
+            || {
+                rayon::join(
+                    || {
+                        self.acceleration_spectrum_chart()?
+                            .save_png_and_svg(dir, PLOT_STEMS[2])
+                    },
+                    || {
+                        LineChart::save_panels_png_and_svg(
+                            &self.acceleration_time_charts()?,
+                            1,
+                            dir,
+                            PLOT_STEMS[3],
+                        )
+                    },
+                )
+            },
+        );
+        force_time
+            .and(force_spectrum)
+            .and(acc_spectrum)
+            .and(acc_time)?;
         Ok(PLOT_STEMS
             .iter()
             .flat_map(|stem| ["png", "svg"].map(|e| dir.join(format!("{stem}.{e}"))))
