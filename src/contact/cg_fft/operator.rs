@@ -303,18 +303,22 @@ impl<T: Real> Convolution<T> {
         // the column-major spectrum (k = 0..kl: Z(-k) = Z(px - k), Z(0) for k = 0).
         for (m, z) in pairs.chunks_exact(px).enumerate() {
             let (ra, rb) = (2 * m, (2 * m + 1 < src_ny).then_some(2 * m + 1));
-            let mirrored = std::iter::once(&z[0]).chain(z[px + 1 - kl..].iter().rev());
-            for (col, (&zk, &zn)) in self
-                .spec
-                .chunks_exact_mut(py)
-                .zip(z[..kl].iter().zip(mirrored))
-            {
+            let unpack = |col: &mut [Complex<T>], zk: Complex<T>, zn: Complex<T>| {
                 let zc = zn.conj();
                 col[ra] = (zk + zc) * half;
                 if let Some(rb) = rb {
                     let d = (zk - zc) * half;
                     col[rb] = Complex::new(d.im, -d.re);
                 }
+            };
+            // k = 0 pairs with itself; k = 1..kl with px - k (plain slice iterators: a
+            // chained one costs a state test per element).
+            let mut cols = self.spec.chunks_exact_mut(py);
+            if let Some(col) = cols.next() {
+                unpack(col, z[0], z[0]);
+            }
+            for (col, (&zk, &zn)) in cols.zip(z[1..kl].iter().zip(z[px + 1 - kl..].iter().rev())) {
+                unpack(col, zk, zn);
             }
         }
         for k in 0..kl {
@@ -350,22 +354,24 @@ impl<T: Real> Convolution<T> {
             let (low, high) = z.split_at_mut(kl);
             // k = 0..kl, then the mirrored k = 1..=px-kl into px - k.
             let cols = self.spec.chunks_exact(py);
+            // The columns from k = 1 (not `cols.skip(1)`: a skipping iterator zips slower).
+            let cols1 = self.spec[py.min(self.spec.len())..].chunks_exact(py);
             match rb {
                 Some(rb) => {
-                    for (zk, col) in low.iter_mut().zip(cols.clone()) {
+                    for (zk, col) in low.iter_mut().zip(cols) {
                         let (a, b) = (col[ra], col[rb]);
                         *zk = Complex::new(a.re - b.im, a.im + b.re);
                     }
-                    for (zn, col) in high.iter_mut().rev().zip(cols.skip(1)) {
+                    for (zn, col) in high.iter_mut().rev().zip(cols1) {
                         let (a, b) = (col[ra], col[rb]);
                         *zn = Complex::new(a.re + b.im, b.re - a.im);
                     }
                 }
                 None => {
-                    for (zk, col) in low.iter_mut().zip(cols.clone()) {
+                    for (zk, col) in low.iter_mut().zip(cols) {
                         *zk = col[ra];
                     }
-                    for (zn, col) in high.iter_mut().rev().zip(cols.skip(1)) {
+                    for (zn, col) in high.iter_mut().rev().zip(cols1) {
                         *zn = col[ra].conj();
                     }
                 }
