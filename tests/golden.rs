@@ -12,6 +12,13 @@
 //! no scheduling-dependent summation), so the figures agree exactly; [`RELATIVE_TOLERANCE`]
 //! = 1e-9 only absorbs the last-ulp rounding of a decimal read back from JSON (serde_json's
 //! default float parser may be one ulp off the correctly rounded value, 2.2e-16 relative).
+//! The non-Hertz model's figures get [`NONHERTZ_RELATIVE_TOLERANCE`] instead: its CG takes
+//! its directions' products in f32 (docs/numerics.md, "Mixed precision in the CG"), so where
+//! it stops within the solver's tolerance is a step function of round-off in its input (a
+//! time loop summing in another order, another CPU's FFT kernels). Measured: reordering the
+//! modal loop's sums moved these figures by at most 2.6e-9 relative (the peak rail
+//! acceleration); 1e-7 leaves a margin of ~40 and stays 100 times below the solver's
+//! tolerance (1e-5), so a real change of the model still fails here.
 
 mod common;
 
@@ -22,6 +29,8 @@ use std::path::Path;
 
 /// Largest relative difference |new - committed| / max(|new|, |committed|) accepted.
 const RELATIVE_TOLERANCE: f64 = 1e-9;
+/// The same for the figures of the non-Hertz model (see the module documentation).
+const NONHERTZ_RELATIVE_TOLERANCE: f64 = 1e-7;
 
 /// The compared figures of each model: paths below `models.<model>` in summary.json (`/`
 /// separated). A path missing from the committed file and from the run is skipped (e.g. the
@@ -94,6 +103,11 @@ fn compare(new: &Value, committed: &Value) -> (Vec<String>, usize) {
     let models = committed["models"].as_object().expect("models");
     assert!(!models.is_empty());
     for (model, figures) in models {
+        let tolerance = if model == "nonhertz" {
+            NONHERTZ_RELATIVE_TOLERANCE
+        } else {
+            RELATIVE_TOLERANCE
+        };
         for key in MODEL_FIGURES {
             let pointer = format!("/{key}");
             let old = figures.pointer(&pointer).and_then(Value::as_f64);
@@ -105,7 +119,7 @@ fn compare(new: &Value, committed: &Value) -> (Vec<String>, usize) {
                 (Some(a), Some(b)) => {
                     compared += 1;
                     let scale = a.abs().max(b.abs());
-                    if (a - b).abs() > RELATIVE_TOLERANCE * scale {
+                    if (a - b).abs() > tolerance * scale {
                         bad.push(format!(
                             "{model} {key}: committed {a}, now {b} ({:+.3e} relative)",
                             (b - a) / scale
