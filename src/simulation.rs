@@ -567,7 +567,10 @@ impl Prepared {
         // `beside` with them. The track's (one long serial job) is queued first, so that an
         // idle thread takes it at once; this thread runs the wheel's and `after_wheel`, then
         // `beside` unless an idle thread took it.
-        let ((wheel, beside), stage) = rayon::join(
+        // The rolling-noise baseline's geometry (its own Hertz input) after the track's basis
+        // on the same thread: ready when the run prepares the baseline. Its error is left to
+        // that preparation, which then builds it again and reports it.
+        let ((wheel, beside), (stage, baseline_geometry)) = rayon::join(
             || {
                 rayon::join(
                     || {
@@ -579,11 +582,21 @@ impl Prepared {
                     beside,
                 )
             },
-            || TrackStage::new(&scenario, cache),
+            || {
+                rayon::join(
+                    || TrackStage::new(&scenario, cache),
+                    || {
+                        (scenario.noise.enabled && scenario.noise.baseline)
+                            .then(|| GeometryStage::new(&baseline_scenario(&scenario)).ok())
+                            .flatten()
+                    },
+                )
+            },
         );
         let (stage, (wheel, after)) = (stage?, wheel?);
         let (stage, wheel) = (Arc::new(stage), wheel.map(Arc::new));
         let mut p = Self::assemble(scenario, stage, geometry, wheel, roughness, warnings)?;
+        p.baseline_geometry = baseline_geometry.map(Arc::new);
         p.timings.geometry_s = p.geometry.seconds;
         p.timings.track_assembly_s = p.stage.assembly_s;
         p.timings.modal_basis_s = p.stage.basis_s;
@@ -734,19 +747,54 @@ impl Prepared {
     }
 
     /// The preparation of the rolling-noise baseline ([`baseline_scenario`]) on this one's
-    /// track and wheel stages: [`Prepared::sharing_stages`], or on the baseline geometry given
-    /// to [`Prepared::with_baseline_geometry`] (the same numbers, bit for bit).
+    /// track and wheel stages, with its own geometry or the baseline geometry given to
+    /// [`Prepared::with_baseline_geometry`] (the same numbers, bit for bit), and, on the same
+    /// layout, this one's realised rail roughness (the same spectrum, seed and stretch of
+    /// rail realise the same profile): the numbers of [`Prepared::sharing_stages`].
     pub fn baseline(&self) -> Result<Self, SimulationError> {
         let scenario = baseline_scenario(&self.scenario);
-        match &self.baseline_geometry {
-            None => self.sharing_stages(scenario),
-            Some(g) => Self::with_stages(
+        let geometry = match &self.baseline_geometry {
+            None => Arc::new(GeometryStage::new(&scenario)?),
+            Some(g) => {
+                let found = geometry_key(&scenario);
+                if found != g.key {
+                    return Err(SimulationError::GeometryMismatch {
+                        expected: g.key.clone(),
+                        found,
+                    });
+                }
+                Arc::clone(g)
+            }
+        };
+        let warnings = preflight(&scenario)?;
+        let layout = run_layout(&scenario, geometry.geometry.flat_centre_arc_m());
+        if layout != self.layout {
+            // Another layout realises another stretch of the rail roughness.
+            let roughness = load::rail_roughness(&scenario)?;
+            return Self::assemble(
                 scenario,
                 Arc::clone(&self.stage),
-                Arc::clone(g),
+                geometry,
                 self.wheel.clone(),
-            ),
+                roughness,
+                warnings,
+            );
         }
+        // The same layout, roughness spectrum, seed and frequency range (the baseline
+        // scenario differs only in the wheel's surface): the same realised rail roughness.
+        Ok(Self {
+            scenario,
+            stage: Arc::clone(&self.stage),
+            geometry,
+            layout,
+            rail: self.rail.clone(),
+            hertz_rail: self.hertz_rail.clone(),
+            timings: StageTimings::default(),
+            warnings,
+            wheel_modes: self.wheel_modes.clone(),
+            wheel: self.wheel.clone(),
+            baseline_geometry: None,
+        })
     }
 
     /// The flexible wheel's modal states in the time loop (empty for the rigid wheel).
