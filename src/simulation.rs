@@ -374,27 +374,56 @@ pub struct GeometryStage {
 impl GeometryStage {
     /// Build the geometry, the Hertz constants and the Hertz input of `scenario`.
     pub fn new(scenario: &Scenario) -> Result<Self, SimulationError> {
-        let t = Instant::now();
-        let geometry = ContactGeometry::from_scenario(scenario)?;
-        let hertz = hertz_contact(scenario)?;
-        let load = scenario.vehicle.static_load_n;
-        let bed = MattressBed::from_hertz(hertz.semi_axes_m(load).0, hertz.c_h_n_per_m1_5, load)?;
-        let samples = scenario
-            .wheel_surface
-            .line_samples(geometry.circumference_m());
-        let hertz_input = hertz_input(&geometry, &bed, &scenario.contact.hertz, samples)?;
-        Ok(Self {
-            geometry,
-            hertz_input,
-            hertz,
-            key: geometry_key(scenario),
-            seconds: t.elapsed().as_secs_f64(),
-        })
+        GeometryChecked::new(scenario)?.finish()
     }
 
     /// The geometry's [`geometry_key`].
     pub fn key(&self) -> &str {
         &self.key
+    }
+}
+
+/// A [`GeometryStage`] up to its Hertz input: the surface read and checked against the
+/// wheel, the Hertz constants and the mattress bed (milliseconds), so that a run can report
+/// a surface that does not fit before it computes the modal bases, and curve-process and
+/// filter the running line (tens of milliseconds) beside them.
+struct GeometryChecked<'a> {
+    scenario: &'a Scenario,
+    geometry: ContactGeometry,
+    hertz: HertzContact,
+    bed: MattressBed,
+    seconds: f64,
+}
+
+impl<'a> GeometryChecked<'a> {
+    fn new(scenario: &'a Scenario) -> Result<Self, SimulationError> {
+        let t = Instant::now();
+        let geometry = ContactGeometry::from_scenario(scenario)?;
+        let hertz = hertz_contact(scenario)?;
+        let load = scenario.vehicle.static_load_n;
+        let bed = MattressBed::from_hertz(hertz.semi_axes_m(load).0, hertz.c_h_n_per_m1_5, load)?;
+        Ok(Self {
+            scenario,
+            geometry,
+            hertz,
+            bed,
+            seconds: t.elapsed().as_secs_f64(),
+        })
+    }
+
+    /// The stage with the Hertz model's input r_eq ([`hertz_input`]).
+    fn finish(self) -> Result<GeometryStage, SimulationError> {
+        let t = Instant::now();
+        let s = self.scenario;
+        let samples = s.wheel_surface.line_samples(self.geometry.circumference_m());
+        let hertz_input = hertz_input(&self.geometry, &self.bed, &s.contact.hertz, samples)?;
+        Ok(GeometryStage {
+            geometry: self.geometry,
+            hertz_input,
+            hertz: self.hertz,
+            key: geometry_key(s),
+            seconds: self.seconds + t.elapsed().as_secs_f64(),
+        })
     }
 }
 
@@ -542,7 +571,8 @@ impl Prepared {
     /// geometry, the Hertz input and the layout.
     ///
     /// The checks come first ([`preflight`]), then the geometry (milliseconds: a surface that
-    /// does not fit the wheel is found before the modal basis is computed), then the track.
+    /// does not fit the wheel is found before the modal basis is computed), then the track,
+    /// beside it the Hertz input (its errors reported before the bases').
     pub fn new(scenario: Scenario, cache: &ModalCache) -> Result<Self, SimulationError> {
         Self::new_beside(scenario, cache, |_| (), || ()).map(|(p, (), ())| p)
     }
@@ -561,16 +591,17 @@ impl Prepared {
         beside: impl FnOnce() -> B + Send,
     ) -> Result<(Self, A, B), SimulationError> {
         let warnings = preflight(&scenario)?;
-        let geometry = Arc::new(GeometryStage::new(&scenario)?);
+        let checked = GeometryChecked::new(&scenario)?;
         let roughness = load::rail_roughness(&scenario)?;
         // The track's and the wheel's modal bases are independent: computed side by side,
         // `beside` with them. The track's (one long serial job) is queued first, so that an
         // idle thread takes it at once; this thread runs the wheel's and `after_wheel`, then
         // `beside` unless an idle thread took it.
-        // The rolling-noise baseline's geometry (its own Hertz input) after the track's basis
-        // on the same thread: ready when the run prepares the baseline. Its error is left to
-        // that preparation, which then builds it again and reports it.
-        let ((wheel, beside), (stage, baseline_geometry)) = rayon::join(
+        // After the track's basis, for whichever thread is free: the Hertz input of the run's
+        // geometry (its error before the bases') and the rolling-noise baseline's geometry,
+        // ready when the run prepares the baseline (its error is left to that preparation,
+        // which then builds it again and reports it).
+        let ((wheel, beside), (stage, (geometry, baseline_geometry))) = rayon::join(
             || {
                 rayon::join(
                     || {
@@ -586,13 +617,19 @@ impl Prepared {
                 rayon::join(
                     || TrackStage::new(&scenario, cache),
                     || {
-                        (scenario.noise.enabled && scenario.noise.baseline)
-                            .then(|| GeometryStage::new(&baseline_scenario(&scenario)).ok())
-                            .flatten()
+                        rayon::join(
+                            || checked.finish(),
+                            || {
+                                (scenario.noise.enabled && scenario.noise.baseline)
+                                    .then(|| GeometryStage::new(&baseline_scenario(&scenario)).ok())
+                                    .flatten()
+                            },
+                        )
                     },
                 )
             },
         );
+        let geometry = Arc::new(geometry?);
         let (stage, (wheel, after)) = (stage?, wheel?);
         let (stage, wheel) = (Arc::new(stage), wheel.map(Arc::new));
         let mut p = Self::assemble(scenario, stage, geometry, wheel, roughness, warnings)?;
