@@ -415,7 +415,9 @@ impl<'a> GeometryChecked<'a> {
     fn finish(self) -> Result<GeometryStage, SimulationError> {
         let t = Instant::now();
         let s = self.scenario;
-        let samples = s.wheel_surface.line_samples(self.geometry.circumference_m());
+        let samples = s
+            .wheel_surface
+            .line_samples(self.geometry.circumference_m());
         let hertz_input = hertz_input(&self.geometry, &self.bed, &s.contact.hertz, samples)?;
         Ok(GeometryStage {
             geometry: self.geometry,

@@ -598,10 +598,18 @@ fn a_shared_baseline_geometry_gives_the_baseline_a_single_run_prepares() {
         .unwrap()
         .baseline()
         .unwrap();
-    assert_eq!(shared.hertz_input(), alone.hertz_input());
-    assert_eq!(shared.layout(), alone.layout());
-    assert_eq!(shared.rail_roughness(), alone.rail_roughness());
-    assert_eq!(shared.hertz_rail_roughness(), alone.hertz_rail_roughness());
+    // Prepared::baseline reuses the run's realised rail roughness on the same layout: the
+    // baseline's own preparation (its geometry built again, its rail roughness realised
+    // again from the spectrum and seed) gives the same inputs.
+    let own = run.sharing_stages(baseline_scenario(&s)).unwrap();
+    assert!(alone.rail_roughness().is_some());
+    for b in [&shared, &alone] {
+        assert_eq!(b.hertz_input(), own.hertz_input());
+        assert_eq!(b.layout(), own.layout());
+        assert_eq!(b.rail_roughness(), own.rail_roughness());
+        assert_eq!(b.hertz_rail_roughness(), own.hertz_rail_roughness());
+        assert_eq!(b.geometry(), own.geometry());
+    }
     // The baseline's input is the smooth wheel's, not the flat's.
     assert_ne!(shared.hertz_input(), run.hertz_input());
     let flat = Arc::new(GeometryStage::new(&s).unwrap());
