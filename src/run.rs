@@ -712,13 +712,30 @@ impl Prepared {
             }
         };
         let build_stage = s.noise.enabled && precomputed.stage.is_none();
+        // With the noise stage and the radiation known before the loops, each history is
+        // analysed as soon as its loop ends, beside the loops still running (the same
+        // arithmetic: each analysis is serial and depends only on its history).
+        let early = match (&precomputed.stage, &precomputed.radiation) {
+            (Some(stage), Some(radiation)) => Some(Analysis::new(
+                self,
+                &window,
+                &signal,
+                stage.value,
+                radiation.value.map(|(r, _)| r),
+            )),
+            _ => None,
+        };
+        let finish = |model: ContactModel, history: History| match &early {
+            Some(analysis) => Finished::Analysed(analysis.model(model, history)),
+            None => Finished::History(history),
+        };
         let sim = self.simulate_with_stages(
             path,
             range,
             &options.models,
             (build_stage, precomputed.radiation.is_none()),
             baseline.as_ref(),
-            progress,
+            (progress, &finish),
             options,
         )?;
         let mut timings = sim.timings;
@@ -745,7 +762,10 @@ impl Prepared {
             .chain(options.models.iter().zip(sim.baseline_histories))
             .collect::<Vec<_>>()
             .into_par_iter()
-            .map(|(&model, history)| analysis.model(model, history))
+            .map(|(&model, finished)| match finished {
+                Finished::Analysed(result) => result,
+                Finished::History(history) => analysis.model(model, history),
+            })
             .collect();
         let baseline = analysed
             .split_off(n_models)
@@ -820,7 +840,8 @@ impl Prepared {
     /// not depend on the contact force), the flexible wheel's radiation when `build_radiation` and
     /// `[noise]` is enabled, and the rolling-noise `baseline`'s loops when given
     /// (the same track stage, a smooth wheel, the same rail roughness: the same layout,
-    /// spectrum and seed realise the same profile).
+    /// spectrum and seed realise the same profile). Each loop's history goes to `finish` as
+    /// soon as that loop ends, on its thread.
     #[allow(clippy::too_many_arguments)]
     fn simulate_with_stages(
         &self,
@@ -829,13 +850,16 @@ impl Prepared {
         models: &[ContactModel],
         (build_stage, build_radiation): (bool, bool),
         baseline: Option<&Prepared>,
-        progress: &(dyn Fn(ContactModel, usize) + Sync),
+        (progress, finish): (
+            &(dyn Fn(ContactModel, usize) + Sync),
+            &(dyn Fn(ContactModel, History) -> Finished + Sync),
+        ),
         options: &RunOptions,
     ) -> Result<Simulated, RunError> {
         let s = self.scenario();
         let cancel = options.cancel.as_ref().map(|c| c.0.as_ref());
         let (simulated, (stage, baseline_run)) = rayon::join(
-            || self.simulate_cancellable(path, range, models, progress, cancel),
+            || self.simulate_then(path, range, models, progress, cancel, finish),
             || {
                 rayon::join(
                     || {
@@ -857,9 +881,7 @@ impl Prepared {
                     || {
                         let t = Instant::now();
                         let out = baseline
-                            .map(|b| {
-                                b.simulate_cancellable(path, range, models, &|_, _| {}, cancel)
-                            })
+                            .map(|b| b.simulate_then(path, range, models, &|_, _| {}, cancel, finish))
                             .transpose();
                         (out, t.elapsed().as_secs_f64())
                     },
@@ -924,16 +946,22 @@ impl Prepared {
     }
 }
 
+/// A model's history after its time loop: analysed there already, or still to analyse.
+enum Finished {
+    History(History),
+    Analysed(Result<ModelResults, RunError>),
+}
+
 /// What the time loops of a run and the stages beside them produced.
 struct Simulated {
-    histories: Vec<History>,
+    histories: Vec<Finished>,
     timings: StageTimings,
     noise_stage: Option<NoiseStage>,
     noise_stage_s: f64,
     /// The flexible wheel's radiation and where it came from (with the noise stage).
     radiation: Option<(WheelRadiation, CacheStatus)>,
     radiation_s: f64,
-    baseline_histories: Vec<History>,
+    baseline_histories: Vec<Finished>,
 }
 
 /// The analysis of one model's history: eq. 14, metrics, spectra and, with a noise stage, the

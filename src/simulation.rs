@@ -1021,6 +1021,22 @@ impl Prepared {
         progress: &(dyn Fn(ContactModel, usize) + Sync),
         cancel: Option<&AtomicBool>,
     ) -> Result<(Vec<History>, StageTimings), SimulationError> {
+        self.simulate_then(path, path_range_m, models, progress, cancel, &|_, h| h)
+    }
+
+    /// [`Prepared::simulate_cancellable`] with `then(model, history)` applied to each model's
+    /// history as soon as its loop ends, on the thread that ran it (e.g. a caller's analysis
+    /// of the first model to finish beside the other's loop); its results in model order.
+    /// The loops' time does not include `then`'s.
+    pub fn simulate_then<T: Send>(
+        &self,
+        path: &TrackPath,
+        path_range_m: (f64, f64),
+        models: &[ContactModel],
+        progress: &(dyn Fn(ContactModel, usize) + Sync),
+        cancel: Option<&AtomicBool>,
+        then: &(dyn Fn(ContactModel, History) -> T + Sync),
+    ) -> Result<(Vec<T>, StageTimings), SimulationError> {
         let (from, to) = self.path_range_m();
         if path_range_m.0 > from || path_range_m.1 < to {
             return Err(SimulationError::PathTooShort {
@@ -1031,7 +1047,7 @@ impl Prepared {
             });
         }
         let mut timings = self.timings.clone();
-        let run_one = |model: ContactModel| -> Result<(History, f64), SimulationError> {
+        let run_one = |model: ContactModel| -> Result<(T, f64), SimulationError> {
             let t = Instant::now();
             let mut law = self.law(model)?;
             let hist = self
@@ -1040,9 +1056,10 @@ impl Prepared {
                     model: model.name(),
                     source,
                 })?;
-            Ok((hist, t.elapsed().as_secs_f64()))
+            let seconds = t.elapsed().as_secs_f64();
+            Ok((then(model, hist), seconds))
         };
-        let results: Vec<Result<(History, f64), SimulationError>> = match models {
+        let results: Vec<Result<(T, f64), SimulationError>> = match models {
             [a, b] => {
                 let (ra, rb) = rayon::join(|| run_one(*a), || run_one(*b));
                 vec![ra, rb]
