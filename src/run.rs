@@ -881,7 +881,9 @@ impl Prepared {
                     || {
                         let t = Instant::now();
                         let out = baseline
-                            .map(|b| b.simulate_then(path, range, models, &|_, _| {}, cancel, finish))
+                            .map(|b| {
+                                b.simulate_then(path, range, models, &|_, _| {}, cancel, finish)
+                            })
                             .transpose();
                         (out, t.elapsed().as_secs_f64())
                     },

@@ -98,6 +98,33 @@ fn a_shared_track_stage_gives_the_same_answer_and_refuses_another_track() {
 }
 
 #[test]
+fn the_analyses_beside_the_loops_give_the_analyses_after_them() {
+    // `run` has the noise stage and the wheel's radiation before the time loops and analyses
+    // each history as soon as its loop ends, beside the loops still running; `Prepared::run`
+    // builds them beside the loops and analyses the histories after all loops. The same
+    // results, bit for bit (Debug prints every f64 exactly), models and baselines alike.
+    let s = short();
+    assert!(s.noise.enabled && s.noise.baseline);
+    let opts = RunOptions::new().with_modal_cache(common::modal_cache());
+    let early = run(&s, &opts).unwrap();
+    let late = Prepared::new(s, &common::modal_cache())
+        .unwrap()
+        .run(&opts, &|_, _| {})
+        .unwrap();
+    assert_eq!(early.models.len(), 2);
+    assert_eq!(early.baseline.len(), 2);
+    for (a, b) in early
+        .models
+        .iter()
+        .chain(&early.baseline)
+        .zip(late.models.iter().chain(&late.baseline))
+    {
+        assert!(a.noise.is_some() && a.equivalent_roughness.is_some());
+        assert_eq!(format!("{a:?}"), format!("{b:?}"), "{}", a.model.name());
+    }
+}
+
+#[test]
 fn repeated_runs_are_bit_identical() {
     // Each run builds fresh contact laws: no hidden warm start carries over.
     let s = short();
