@@ -726,8 +726,8 @@ impl Prepared {
             _ => None,
         };
         let finish = |model: ContactModel, history: History| match &early {
-            Some(analysis) => Finished::Analysed(analysis.model(model, history)),
-            None => Finished::History(history),
+            Some(analysis) => Finished::Analysed(Box::new(analysis.model(model, history))),
+            None => Finished::History(Box::new(history)),
         };
         let sim = self.simulate_with_stages(
             path,
@@ -763,8 +763,8 @@ impl Prepared {
             .collect::<Vec<_>>()
             .into_par_iter()
             .map(|(&model, finished)| match finished {
-                Finished::Analysed(result) => result,
-                Finished::History(history) => analysis.model(model, history),
+                Finished::Analysed(result) => *result,
+                Finished::History(history) => analysis.model(model, *history),
             })
             .collect();
         let baseline = analysed
@@ -850,10 +850,7 @@ impl Prepared {
         models: &[ContactModel],
         (build_stage, build_radiation): (bool, bool),
         baseline: Option<&Prepared>,
-        (progress, finish): (
-            &(dyn Fn(ContactModel, usize) + Sync),
-            &(dyn Fn(ContactModel, History) -> Finished + Sync),
-        ),
+        (progress, finish): (&(dyn Fn(ContactModel, usize) + Sync), &FinishLoop<'_>),
         options: &RunOptions,
     ) -> Result<Simulated, RunError> {
         let s = self.scenario();
@@ -950,9 +947,12 @@ impl Prepared {
 
 /// A model's history after its time loop: analysed there already, or still to analyse.
 enum Finished {
-    History(History),
-    Analysed(Result<ModelResults, RunError>),
+    History(Box<History>),
+    Analysed(Box<Result<ModelResults, RunError>>),
 }
+
+/// What a run does with a history when its time loop ends ([`Finished`]).
+type FinishLoop<'a> = dyn Fn(ContactModel, History) -> Finished + Sync + 'a;
 
 /// What the time loops of a run and the stages beside them produced.
 struct Simulated {
