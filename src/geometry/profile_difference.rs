@@ -222,6 +222,14 @@ impl ContactGeometry {
         )
     }
 
+    /// Whether h(x, y) does not depend on the wheel's rotation s_c, bit for bit: a surface
+    /// without maps and flats (r = 0, a smooth wheel). [`ContactGeometry::sample_grid`] then
+    /// reads s_c only to place arcs that no source is evaluated at, so the same grid gives the
+    /// same values at every rotation.
+    pub fn is_rotation_invariant(&self) -> bool {
+        self.surface.maps().is_empty() && !self.surface.has_flats()
+    }
+
     /// The running line r(s, running_line_y) at `n_samples` points around the circumference.
     pub fn running_line(&self, n_samples: usize) -> RoughnessLine {
         self.surface.line(self.running_line_y_m, n_samples)

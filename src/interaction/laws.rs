@@ -79,12 +79,43 @@ impl ContactLaw for HertzLaw<'_> {
 /// during one time step remembered: the scalar coupling iteration (a step closed by
 /// `evaluate`) evaluates the law two or three times on the same rotation, and the solver asks
 /// for the same region each time.
+///
+/// A wheel whose h does not turn with it ([`ContactGeometry::is_rotation_invariant`]: a
+/// smooth wheel, e.g. the rolling-noise baseline's) also keeps the wheel's part of the last
+/// [`WHEEL_GRIDS`] grids across steps: the solver's boxes lie on a lattice fixed to the
+/// contact point, so the same box comes back step after step, and its wheel part is the same
+/// arithmetic on the same coordinates, hence the same bits; only the rail roughness under it
+/// moves with the wheel and is taken off again at each step.
 struct Rotated<'a> {
     wheel: RotatedWheel<'a>,
     rail: Option<&'a RailRoughness>,
     x_c_m: f64,
     memo: RefCell<Vec<(GridKey, Vec<f64>)>>,
+    /// The wheel's part of the last grids, most recent last, when the wheel's h does not
+    /// depend on its rotation (`None` otherwise).
+    wheel_grids: Option<RefCell<Vec<WheelGrid>>>,
 }
+
+/// The wheel's part of h on the grid `xs` x `ys`.
+struct WheelGrid {
+    xs: Vec<f64>,
+    ys: Vec<f64>,
+    h: Vec<f64>,
+}
+
+impl WheelGrid {
+    /// Whether this is the grid `xs` x `ys`, coordinate for coordinate, bit for bit.
+    fn is(&self, xs: &[f64], ys: &[f64]) -> bool {
+        let same = |a: &[f64], b: &[f64]| {
+            a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
+        };
+        same(&self.xs, xs) && same(&self.ys, ys)
+    }
+}
+
+/// Grids whose wheel part a rotation-invariant wheel keeps across steps (the boxes of one
+/// step and of the next few: a box, its grown and shrunk neighbours, the refined lattice's).
+const WHEEL_GRIDS: usize = 8;
 
 /// Identity of a sampled grid: first coordinates, spacings' bit patterns and sizes.
 type GridKey = [u64; 6];
@@ -123,7 +154,30 @@ impl ProfileDifference for Rotated<'_> {
             out.copy_from_slice(h);
             return;
         }
-        self.wheel.sample_grid(xs, ys, out);
+        match &self.wheel_grids {
+            None => self.wheel.sample_grid(xs, ys, out),
+            Some(kept) => {
+                let mut kept = kept.borrow_mut();
+                match kept.iter().position(|g| g.is(xs, ys)) {
+                    Some(i) => {
+                        let grid = kept.remove(i);
+                        out.copy_from_slice(&grid.h);
+                        kept.push(grid);
+                    }
+                    None => {
+                        self.wheel.sample_grid(xs, ys, out);
+                        if kept.len() == WHEEL_GRIDS {
+                            kept.remove(0);
+                        }
+                        kept.push(WheelGrid {
+                            xs: xs.to_vec(),
+                            ys: ys.to_vec(),
+                            h: out.to_vec(),
+                        });
+                    }
+                }
+            }
+        }
         if let Some(r) = self.rail {
             let rail: Vec<f64> = xs.iter().map(|&x| r.value_at(self.x_c_m + x)).collect();
             for row in out.chunks_exact_mut(xs.len().max(1)) {
@@ -160,6 +214,9 @@ impl<'a> NonHertzLaw<'a> {
                 rail: None,
                 x_c_m: 0.0,
                 memo: RefCell::new(Vec::new()),
+                wheel_grids: geometry
+                    .is_rotation_invariant()
+                    .then(|| RefCell::new(Vec::new())),
             },
             hertz,
             patch: PatchSize::default(),
@@ -259,5 +316,108 @@ impl NonHertzLaw<'_> {
         } else {
             PatchSize::default()
         };
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::{BandRoughness, TransverseProfile, WheelSurface};
+
+    /// A smooth wheel with a crowned tread on a crowned rail: h depends on y through both
+    /// profiles (so the angle iteration moves, theta1 != theta0) but not on the rotation.
+    fn smooth_geometry() -> ContactGeometry {
+        ContactGeometry::new(
+            WheelSurface::smooth(0.46).unwrap(),
+            TransverseProfile::circle(0.5).unwrap(),
+            TransverseProfile::circle(0.3).unwrap(),
+            0.0,
+            1000,
+        )
+        .unwrap()
+    }
+
+    /// Lattice boxes of element centres (i0, j0, nx, ny) on dx = dy = 0.5 mm, as the
+    /// solver's `sample` forms their coordinates.
+    fn grid(i0: i64, j0: i64, nx: usize, ny: usize) -> (Vec<f64>, Vec<f64>) {
+        let d = 0.5e-3;
+        (
+            (0..nx).map(|i| (i0 + i as i64) as f64 * d).collect(),
+            (0..ny).map(|j| (j0 + j as i64) as f64 * d).collect(),
+        )
+    }
+
+    #[test]
+    fn only_a_smooth_wheel_is_rotation_invariant() {
+        assert!(smooth_geometry().is_rotation_invariant());
+        let flat = ContactGeometry::with_fresh_flat(0.46, 0.05, 1.0, 0.3).unwrap();
+        assert!(!flat.is_rotation_invariant());
+        // The claim itself: the smooth wheel's grid at two rotations, bit for bit.
+        let g = smooth_geometry();
+        let (xs, ys) = grid(-13, -7, 27, 15);
+        let mut a = vec![0.0; xs.len() * ys.len()];
+        let mut b = a.clone();
+        g.sample_grid(0.3, &xs, &ys, &mut a);
+        g.sample_grid(2.1, &xs, &ys, &mut b);
+        assert!(a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()));
+        assert!(a.iter().any(|&v| v > 0.0), "h varies over the grid");
+    }
+
+    #[test]
+    fn kept_wheel_grids_give_the_bits_of_a_fresh_sample() {
+        let g = smooth_geometry();
+        let spectrum = BandRoughness::new(
+            vec![0.1, 0.04, 0.016, 0.0063],
+            vec![5.0, 0.0, -4.0, -9.0],
+            "test",
+        )
+        .unwrap();
+        let rail = RailRoughness::new(&spectrum, -1.0, 1.0, 1e-4, 7).unwrap();
+        let mut rotated = Rotated {
+            wheel: RotatedWheel {
+                geometry: &g,
+                s_c_m: 0.0,
+            },
+            rail: Some(&rail),
+            x_c_m: 0.0,
+            memo: RefCell::new(Vec::new()),
+            wheel_grids: Some(RefCell::new(Vec::new())),
+        };
+        // More boxes than are kept, revisited in an order that evicts and brings back.
+        let boxes: Vec<(Vec<f64>, Vec<f64>)> = (0..WHEEL_GRIDS as i64 + 3)
+            .map(|k| grid(-20 + k, -8 - k % 3, 41 - k as usize, 17 + (k % 2) as usize))
+            .collect();
+        for step in 0..40usize {
+            // What the law does at each step: move and turn the wheel, forget the step's grids.
+            rotated.x_c_m = -0.5 + 3.36e-4 * step as f64;
+            rotated.wheel.s_c_m = 1.2 + 3.36e-4 * step as f64;
+            rotated.memo.borrow_mut().clear();
+            for &b in &[step % boxes.len(), (step * 7) % boxes.len(), step % 3] {
+                let (xs, ys) = &boxes[b];
+                let mut got = vec![0.0; xs.len() * ys.len()];
+                rotated.sample_grid(xs, ys, &mut got);
+                let mut want = got.clone();
+                g.sample_grid(rotated.wheel.s_c_m, xs, ys, &mut want);
+                for (iy, row) in want.chunks_exact_mut(xs.len()).enumerate() {
+                    for (h, &x) in row.iter_mut().zip(xs) {
+                        *h -= rail.value_at(rotated.x_c_m + x);
+                    }
+                    let got_row = &got[iy * xs.len()..(iy + 1) * xs.len()];
+                    assert!(
+                        got_row
+                            .iter()
+                            .zip(&*row)
+                            .all(|(a, b)| a.to_bits() == b.to_bits()),
+                        "step {step}, box {b}, row {iy}"
+                    );
+                }
+            }
+            let kept = rotated.wheel_grids.as_ref().unwrap().borrow().len();
+            assert!(kept <= WHEEL_GRIDS);
+        }
+        assert_eq!(
+            rotated.wheel_grids.as_ref().unwrap().borrow().len(),
+            WHEEL_GRIDS
+        );
     }
 }
