@@ -76,6 +76,13 @@ impl ArcWeights {
         (self.inside && self.i0 != self.i1).then_some((self.i0, self.i1, self.w))
     }
 
+    /// The weight w in the interval and the interval's length len in m: the two terms of
+    /// [`ArcWeights::shifted_weight`], for callers that form w + ds / len themselves.
+    #[inline]
+    pub fn weight_and_length_m(self) -> (f64, f64) {
+        (self.w, self.len)
+    }
+
     /// The weight `ds_m` further along the arc, w + ds / len, if that stays inside the same
     /// interval (as [`ArcWeights::shifted`]).
     #[inline]

@@ -22,6 +22,7 @@ pub mod load;
 pub mod mattress;
 pub mod mattress3d;
 pub mod measured;
+mod polar_angle;
 pub mod profile;
 pub mod profile_difference;
 pub mod rail_roughness;

@@ -18,7 +18,8 @@
 //! through theta0 and theta1 (no third evaluation). One step alone leaves an error
 //! ~ (R r')^2 x^2 |r| / R^4 in rho (2 nm for a 50 mm fresh flat at |x| = 15 mm); with the
 //! secant step the measured error against the exact chord is 6e-13 m. The surface point's
-//! height above the rail top is R - sqrt(rho^2 - x^2). This keeps the exact circle R - sqrt(R^2 - x^2) and measures r radially, as a map is measured;
+//! height above the rail top is R - sqrt(rho^2 - x^2) (the arithmetic: `polar_angle`, with
+//! the row-wise form [`ContactGeometry::sample_grid`] uses). This keeps the exact circle R - sqrt(R^2 - x^2) and measures r radially, as a map is measured;
 //! it differs from the simpler s = s_c + x, r taken vertically, by O(x^3/R^2) in s and
 //! O(x r'/R) in height. The rail: h gains p_rail(y) (the crown circle, exact).
 //!
@@ -27,57 +28,11 @@
 use super::GeometryError;
 use super::flat::{Flat, FreshFlat, RoundedFlat};
 use super::line::RoughnessLine;
-use super::measured::LineWeights;
+use super::measured::{ArcWeights, LineWeights, SurfaceMap};
+use super::polar_angle::{Abscissa, RowPasses};
 use super::profile::TransverseProfile;
 use super::surface::WheelSurface;
 use crate::contact::ProfileDifference;
-
-/// A contact-plane abscissa x with the y-independent parts of the polar-angle solution.
-struct Abscissa {
-    x: f64,
-    /// x / R.
-    a: f64,
-    /// asin(x / R): the polar angle on the nominal circle.
-    theta0: f64,
-    /// 1 / sqrt(1 - a^2).
-    inv_cos: f64,
-}
-
-impl Abscissa {
-    /// asin(x / rho) = asin(a + e) with a = x/R, e = x/rho - x/R (|e| ~ x |r| / R^2), to
-    /// second order in e (the third-order term is ~1e-15 rad).
-    #[inline]
-    fn next_angle(&self, rho: f64) -> f64 {
-        let e = self.x / rho - self.a;
-        self.theta0 + e * self.inv_cos * (1.0 + 0.5 * self.a * e * self.inv_cos * self.inv_cos)
-    }
-
-    /// Height R - sqrt(rho^2 - x^2) of the surface point, from rho0 = rho(theta0) and
-    /// rho1 = rho(theta1): a second step takes rho(theta2) on the secant through theta0 and
-    /// theta1 (exact where the surface is linear in s there, as a map is between samples).
-    #[inline]
-    fn height(&self, radius: f64, rho0: f64, theta1: f64, rho1: f64) -> f64 {
-        let theta2 = self.next_angle(rho1);
-        let rho = if theta1 != self.theta0 {
-            rho1 + (rho1 - rho0) * (theta2 - theta1) / (theta1 - self.theta0)
-        } else {
-            rho1
-        };
-        // R - sqrt(rho^2 - x^2) = (R^2 - rho^2 + x^2) / (R + sqrt(rho^2 - x^2)), no cancellation.
-        let root = (rho * rho - self.x * self.x).sqrt();
-        ((radius - rho) * (radius + rho) + self.x * self.x) / (radius + root)
-    }
-
-    fn new(x: f64, radius: f64) -> Self {
-        let a = x / radius;
-        Self {
-            x,
-            a,
-            theta0: a.asin(),
-            inv_cos: 1.0 / (1.0 - a * a).sqrt(),
-        }
-    }
-}
 
 /// Wheel surface plus transverse profiles: the geometry the contact models sample.
 #[derive(Debug, Clone, PartialEq)]
@@ -250,8 +205,9 @@ impl ContactGeometry {
     /// h on the grid `xs` x `ys` (contact-plane coordinates, m) into `out`, row-major:
     /// `out[iy * xs.len() + ix] = h(xs[ix], ys[iy])`, equal to [`ContactGeometry::h_m`] to
     /// rounding. The arc intervals of the first evaluation are shared by all rows, and the
-    /// second evaluation reuses them when it stays in the same interval. Panics if `out` has
-    /// the wrong length.
+    /// second evaluation reuses them when it stays in the same interval; with at most one map
+    /// the polar-angle arithmetic runs over whole rows (four points at a time where the CPU
+    /// has AVX, the same bits as point by point). Panics if `out` has the wrong length.
     pub fn sample_grid(&self, s_c_m: f64, xs: &[f64], ys: &[f64], out: &mut [f64]) {
         assert_eq!(out.len(), xs.len() * ys.len(), "grid output length");
         let r = self.radius_m();
@@ -270,54 +226,140 @@ impl ContactGeometry {
                 0.0
             });
         }
-        if let [map] = maps {
-            // One map (the usual case): the same arithmetic without the loops over maps, and
-            // the two rows of the first evaluation's arc interval reused by the second.
-            for (iy, &y) in ys.iter().enumerate() {
-                let lw = map.line_weights(self.running_line_y_m + y);
-                let base = r - self.wheel_profile.height_m(y);
-                let rail = self.rail_profile.height_m(y);
-                let row = &mut out[iy * xs.len()..(iy + 1) * xs.len()];
-                for (((o, x), a), &f0) in row.iter_mut().zip(&abscissae).zip(&arcs).zip(&flats0) {
-                    let interval = a.interval().map(|(i0, i1, w)| {
-                        let (va, vb) = map.row_pair(i0, i1, lw);
-                        (va, vb, w)
-                    });
-                    let lerp = |va: f64, vb: f64, w: f64| {
-                        if w == 0.0 {
-                            va
-                        } else {
-                            (1.0 - w) * va + w * vb
-                        }
-                    };
-                    let v0 = match interval {
-                        Some((va, vb, w)) => lerp(va, vb, w),
-                        None => map.value_at(*a, lw),
-                    };
-                    let rho0 = base + (f0 + v0);
-                    let theta1 = x.next_angle(rho0);
-                    let ds = r * (theta1 - x.theta0);
-                    let s1 = s_c_m + r * theta1;
-                    let f1 = if has_flats {
+        match maps {
+            [] => self.sample_without_maps(s_c_m, &abscissae, &flats0, ys, out),
+            [map] => self.sample_one_map(s_c_m, map, &abscissae, &arcs, &flats0, ys, out),
+            _ => self.sample_maps(s_c_m, &abscissae, &arcs, &flats0, ys, out),
+        }
+    }
+
+    /// [`ContactGeometry::sample_grid`] without maps: the wheel's height depends on y only
+    /// through the base radius R - p_wheel(y) (the flats are uniform across the width), so one
+    /// row of heights serves every following row of the same base (all rows of a cylindrical
+    /// wheel), plus each row's rail height.
+    fn sample_without_maps(
+        &self,
+        s_c_m: f64,
+        abscissae: &[Abscissa],
+        flats0: &[f64],
+        ys: &[f64],
+        out: &mut [f64],
+    ) {
+        let r = self.radius_m();
+        let n = abscissae.len();
+        let has_flats = self.surface.has_flats();
+        let mut rows = RowPasses::new(abscissae, std::iter::repeat_n((0.0, 1.0), n));
+        rows.r0.copy_from_slice(flats0);
+        let mut wheel = vec![0.0; n];
+        let mut wheel_base: Option<u64> = None;
+        for (row, &y) in out.chunks_exact_mut(n.max(1)).zip(ys) {
+            let base = r - self.wheel_profile.height_m(y);
+            let rail = self.rail_profile.height_m(y);
+            if wheel_base != Some(base.to_bits()) {
+                rows.first_step::<false>(r, s_c_m, base);
+                for (r1, &s1) in rows.r1.iter_mut().zip(&rows.s1) {
+                    *r1 = if has_flats {
                         self.surface.flats_deviation_m(s1)
                     } else {
                         0.0
                     };
-                    let v1 = match (interval, a.shifted_weight(ds)) {
-                        (Some((va, vb, _)), Some(w1)) => lerp(va, vb, w1),
-                        _ => map.value_with(s1, lw),
-                    };
-                    *o = x.height(r, rho0, theta1, base + (f1 + v1)) + rail;
                 }
+                rows.heights(r, base, &mut wheel);
+                wheel_base = Some(base.to_bits());
             }
-            return;
+            for (o, &h) in row.iter_mut().zip(&wheel) {
+                *o = h + rail;
+            }
         }
+    }
+
+    /// [`ContactGeometry::sample_grid`] with one map (the usual case): per row, the map values
+    /// of the first evaluation (the two rows of its arc interval kept), the first step over
+    /// the row, the second evaluation (in the same interval when it stays there) and the
+    /// heights over the row.
+    #[allow(clippy::too_many_arguments)]
+    fn sample_one_map(
+        &self,
+        s_c_m: f64,
+        map: &SurfaceMap,
+        abscissae: &[Abscissa],
+        arcs: &[ArcWeights],
+        flats0: &[f64],
+        ys: &[f64],
+        out: &mut [f64],
+    ) {
+        let r = self.radius_m();
+        let n = abscissae.len();
+        let has_flats = self.surface.has_flats();
+        let intervals: Vec<Option<(usize, usize, f64)>> =
+            arcs.iter().map(|a| a.interval()).collect();
+        let mut rows = RowPasses::new(abscissae, arcs.iter().map(|a| a.weight_and_length_m()));
+        let mut pairs = vec![(0.0, 0.0); n];
+        let lerp = |va: f64, vb: f64, w: f64| {
+            if w == 0.0 {
+                va
+            } else {
+                (1.0 - w) * va + w * vb
+            }
+        };
+        for (row, &y) in out.chunks_exact_mut(n.max(1)).zip(ys) {
+            let lw = map.line_weights(self.running_line_y_m + y);
+            let base = r - self.wheel_profile.height_m(y);
+            let rail = self.rail_profile.height_m(y);
+            for (ix, r0) in rows.r0.iter_mut().enumerate() {
+                let v0 = match intervals[ix] {
+                    Some((i0, i1, w)) => {
+                        let (va, vb) = map.row_pair(i0, i1, lw);
+                        pairs[ix] = (va, vb);
+                        lerp(va, vb, w)
+                    }
+                    None => map.value_at(arcs[ix], lw),
+                };
+                *r0 = flats0[ix] + v0;
+            }
+            rows.first_step::<true>(r, s_c_m, base);
+            for (ix, r1) in rows.r1.iter_mut().enumerate() {
+                let s1 = rows.s1[ix];
+                let w1 = rows.w1[ix];
+                let f1 = if has_flats {
+                    self.surface.flats_deviation_m(s1)
+                } else {
+                    0.0
+                };
+                let v1 = match intervals[ix] {
+                    Some(_) if (0.0..=1.0).contains(&w1) => lerp(pairs[ix].0, pairs[ix].1, w1),
+                    _ => map.value_with(s1, lw),
+                };
+                *r1 = f1 + v1;
+            }
+            rows.heights(r, base, row);
+            for o in row.iter_mut() {
+                *o += rail;
+            }
+        }
+    }
+
+    /// [`ContactGeometry::sample_grid`] with several maps, point by point.
+    fn sample_maps(
+        &self,
+        s_c_m: f64,
+        abscissae: &[Abscissa],
+        arcs: &[ArcWeights],
+        flats0: &[f64],
+        ys: &[f64],
+        out: &mut [f64],
+    ) {
+        let r = self.radius_m();
+        let xs_len = abscissae.len();
+        let maps = self.surface.maps();
+        let nm = maps.len();
+        let has_flats = self.surface.has_flats();
         for (iy, &y) in ys.iter().enumerate() {
             let lws = self.surface.line_weights(self.running_line_y_m + y);
             let base = r - self.wheel_profile.height_m(y);
             let rail = self.rail_profile.height_m(y);
-            let row = &mut out[iy * xs.len()..(iy + 1) * xs.len()];
-            for (ix, (o, x)) in row.iter_mut().zip(&abscissae).enumerate() {
+            let row = &mut out[iy * xs_len..(iy + 1) * xs_len];
+            for (ix, (o, x)) in row.iter_mut().zip(abscissae).enumerate() {
                 let aw = &arcs[ix * nm..(ix + 1) * nm];
                 let mut r0 = flats0[ix];
                 for ((m, a), lw) in maps.iter().zip(aw).zip(&lws) {
@@ -376,5 +418,257 @@ impl ProfileDifference for RotatedWheel<'_> {
 
     fn sample_grid(&self, xs: &[f64], ys: &[f64], out: &mut [f64]) {
         self.geometry.sample_grid(self.s_c_m, xs, ys, out);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::flat::FreshFlat;
+
+    /// The grid point by point, as [`ContactGeometry::sample_grid`] computed it before the
+    /// row passes (one-map fast path and the general loop over maps): the reference the row
+    /// passes must reproduce bit for bit.
+    fn reference_grid(g: &ContactGeometry, s_c_m: f64, xs: &[f64], ys: &[f64]) -> Vec<f64> {
+        let r = g.radius_m();
+        let maps = g.surface.maps();
+        let has_flats = g.surface.has_flats();
+        let flats = |s: f64| {
+            if has_flats {
+                g.surface.flats_deviation_m(s)
+            } else {
+                0.0
+            }
+        };
+        let lerp = |va: f64, vb: f64, w: f64| {
+            if w == 0.0 {
+                va
+            } else {
+                (1.0 - w) * va + w * vb
+            }
+        };
+        let mut out = Vec::with_capacity(xs.len() * ys.len());
+        for &y in ys {
+            let base = r - g.wheel_profile.height_m(y);
+            let rail = g.rail_profile.height_m(y);
+            for &xv in xs {
+                let x = Abscissa::new(xv, r);
+                let s0 = s_c_m + r * x.theta0;
+                let (rho0, theta1, rho1);
+                if let [map] = maps {
+                    let lw = map.line_weights(g.running_line_y_m + y);
+                    let a = map.arc_weights(s0);
+                    let interval = a.interval().map(|(i0, i1, w)| {
+                        let (va, vb) = map.row_pair(i0, i1, lw);
+                        (va, vb, w)
+                    });
+                    let v0 = match interval {
+                        Some((va, vb, w)) => lerp(va, vb, w),
+                        None => map.value_at(a, lw),
+                    };
+                    rho0 = base + (flats(s0) + v0);
+                    theta1 = x.next_angle(rho0);
+                    let ds = r * (theta1 - x.theta0);
+                    let s1 = s_c_m + r * theta1;
+                    let v1 = match (interval, a.shifted_weight(ds)) {
+                        (Some((va, vb, _)), Some(w1)) => lerp(va, vb, w1),
+                        _ => map.value_with(s1, lw),
+                    };
+                    rho1 = base + (flats(s1) + v1);
+                } else {
+                    let lws = g.surface.line_weights(g.running_line_y_m + y);
+                    let aw: Vec<ArcWeights> = maps.iter().map(|m| m.arc_weights(s0)).collect();
+                    let mut r0 = flats(s0);
+                    for ((m, a), lw) in maps.iter().zip(&aw).zip(&lws) {
+                        r0 += m.value_at(*a, *lw);
+                    }
+                    rho0 = base + r0;
+                    theta1 = x.next_angle(rho0);
+                    let ds = r * (theta1 - x.theta0);
+                    let s1 = s_c_m + r * theta1;
+                    let mut r1 = flats(s1);
+                    for ((m, a), lw) in maps.iter().zip(&aw).zip(&lws) {
+                        r1 += match a.shifted(ds) {
+                            Some(a1) => m.value_at(a1, *lw),
+                            None => m.value_with(s1, *lw),
+                        };
+                    }
+                    rho1 = base + r1;
+                }
+                out.push(x.height(r, rho0, theta1, rho1) + rail);
+            }
+        }
+        out
+    }
+
+    const RADIUS_M: f64 = 0.46;
+
+    /// A deterministic pseudo-random sequence in [0, 1) (xorshift64*).
+    fn sequence(seed: u64) -> impl FnMut() -> f64 {
+        let mut state = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
+        move || {
+            state ^= state >> 12;
+            state ^= state << 25;
+            state ^= state >> 27;
+            (state.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
+    /// A map of `lines` lines across [-6, 6] mm with a 0.3 mm deep dip and 20 um noise,
+    /// sampled every `step_m` from `start_m` over `span_m` of arc (periodic when that covers
+    /// the circumference), the arc positions jittered by `jitter` of a step (0 = uniform).
+    fn map(lines: usize, step_m: f64, start_m: f64, span_m: f64, jitter: f64) -> SurfaceMap {
+        let c = 2.0 * std::f64::consts::PI * RADIUS_M;
+        let n = (span_m / step_m).round() as usize;
+        let mut rnd = sequence(n as u64 + lines as u64);
+        let arcs: Vec<f64> = (0..n)
+            .map(|i| start_m + (i as f64 + jitter * (rnd() - 0.5)) * step_m)
+            .collect();
+        let ys: Vec<f64> = (0..lines)
+            .map(|j| -6e-3 + 12e-3 * j as f64 / (lines - 1).max(1) as f64)
+            .collect();
+        let mut values = Vec::with_capacity(n * lines);
+        for &s in &arcs {
+            for _ in &ys {
+                let dip = -0.3e-3 * (-((s - start_m - 0.5 * span_m) / 0.02).powi(2)).exp();
+                values.push(dip + 20e-6 * (rnd() - 0.5));
+            }
+        }
+        SurfaceMap::new(arcs, ys, values, c).expect("test map")
+    }
+
+    fn geometry(surface: WheelSurface, wheel_profile: TransverseProfile) -> ContactGeometry {
+        let rail = TransverseProfile::circle(0.3).expect("rail crown");
+        ContactGeometry::new(surface, wheel_profile, rail, 0.5e-3, 4096).expect("geometry")
+    }
+
+    fn smooth() -> WheelSurface {
+        WheelSurface::smooth(RADIUS_M).expect("smooth wheel")
+    }
+
+    fn fresh_flat(length_m: f64, centre_arc_m: f64) -> Flat {
+        Flat::Fresh(FreshFlat::new(length_m, RADIUS_M, centre_arc_m).expect("flat"))
+    }
+
+    /// Irregular abscissae: `n` points over [lo, hi], unevenly spaced, with the two ends.
+    fn abscissae(n: usize, lo: f64, hi: f64, seed: u64) -> Vec<f64> {
+        let mut rnd = sequence(seed);
+        let mut xs: Vec<f64> = (0..n).map(|_| lo + (hi - lo) * rnd()).collect();
+        if n >= 2 {
+            xs[0] = lo;
+            xs[n - 1] = hi;
+        }
+        xs
+    }
+
+    #[test]
+    fn row_passes_equal_the_point_by_point_formula_bit_for_bit() {
+        let c = 2.0 * std::f64::consts::PI * RADIUS_M;
+        let cases: Vec<(&str, ContactGeometry)> = vec![
+            (
+                "one map",
+                geometry(
+                    smooth().with_map(map(49, 0.25e-3, 0.0, c, 0.0)),
+                    TransverseProfile::Flat,
+                ),
+            ),
+            (
+                "one map, crowned wheel",
+                geometry(
+                    smooth().with_map(map(7, 0.5e-3, 0.0, c, 0.0)),
+                    TransverseProfile::circle(0.5).expect("wheel crown"),
+                ),
+            ),
+            (
+                "one map, uneven arcs",
+                geometry(
+                    smooth().with_map(map(5, 0.4e-3, 0.0, c, 0.008)),
+                    TransverseProfile::Flat,
+                ),
+            ),
+            (
+                "one short map (zero outside) and a flat",
+                geometry(
+                    smooth()
+                        .with_map(map(3, 0.3e-3, 1.0, 0.05, 0.0))
+                        .with_flat(fresh_flat(0.05, 1.02)),
+                    TransverseProfile::Flat,
+                ),
+            ),
+            (
+                "one single-line map",
+                geometry(
+                    smooth().with_map(map(1, 0.25e-3, 0.0, c, 0.0)),
+                    TransverseProfile::Flat,
+                ),
+            ),
+            (
+                "two maps and a flat",
+                geometry(
+                    smooth()
+                        .with_map(map(9, 0.25e-3, 0.0, c, 0.0))
+                        .with_map(map(4, 1e-3, 0.5, 0.2, 0.0))
+                        .with_flat(fresh_flat(0.03, 1.0)),
+                    TransverseProfile::Flat,
+                ),
+            ),
+            (
+                "flats, no map",
+                geometry(
+                    smooth()
+                        .with_flat(fresh_flat(0.05, 1.0))
+                        .with_flat(fresh_flat(0.02, 1.03)),
+                    TransverseProfile::Flat,
+                ),
+            ),
+            (
+                "a flat, no map, crowned wheel",
+                geometry(
+                    smooth().with_flat(fresh_flat(0.05, 1.0)),
+                    TransverseProfile::circle(0.5).expect("wheel crown"),
+                ),
+            ),
+            ("smooth wheel", geometry(smooth(), TransverseProfile::Flat)),
+        ];
+        let third = RADIUS_M / 3.0;
+        let grids: Vec<(Vec<f64>, Vec<f64>)> = vec![
+            (abscissae(23, -0.04, 0.04, 1), abscissae(7, -5e-3, 5e-3, 2)),
+            (abscissae(9, -third, third, 3), abscissae(3, -8e-3, 8e-3, 4)),
+            (
+                abscissae(6, third - 1e-3, third, 5),
+                abscissae(5, -1e-3, 1e-3, 6),
+            ),
+            (abscissae(1, 0.0, 0.0, 7), abscissae(2, 0.0, 1e-3, 8)),
+            (abscissae(0, 0.0, 0.0, 9), abscissae(4, 0.0, 1e-3, 10)),
+            (abscissae(13, -0.01, 0.01, 11), Vec::new()),
+            // On the map's samples (the first evaluation on a sample row) and between them.
+            (
+                (0..17).map(|i| i as f64 * 0.125e-3).collect(),
+                vec![0.0, 0.25e-3, -3e-3],
+            ),
+        ];
+        let mut checked = 0;
+        for (name, g) in &cases {
+            for s_c_m in [0.0, 1.0, 1.01, 1.04, c - 0.01, -0.3] {
+                for (xs, ys) in &grids {
+                    let mut out = vec![f64::NAN; xs.len() * ys.len()];
+                    g.sample_grid(s_c_m, xs, ys, &mut out);
+                    let reference = reference_grid(g, s_c_m, xs, ys);
+                    for (k, (got, want)) in out.iter().zip(&reference).enumerate() {
+                        assert_eq!(
+                            got.to_bits(),
+                            want.to_bits(),
+                            "{name}, s_c = {s_c_m} m, point {k} of {}x{}: {got} != {want}",
+                            xs.len(),
+                            ys.len()
+                        );
+                        checked += 1;
+                    }
+                }
+            }
+        }
+        // Every case and grid took part.
+        let per_case: usize = grids.iter().map(|(xs, ys)| xs.len() * ys.len()).sum();
+        assert_eq!(checked, cases.len() * 6 * per_case);
     }
 }
