@@ -63,19 +63,41 @@ impl Abscissa {
     }
 }
 
-/// The abscissae of a grid's columns as arrays (one entry per column), with the arc weight w
-/// of the first evaluation in its map interval and that interval's length (for the weight
-/// w + ds / len of the second evaluation), and the buffers of one row.
+/// Linear interpolation (1 - w) va + w vb, exactly va at w = 0 (the map's interpolation
+/// along the arc, [`super::measured::SurfaceMap::value_at`]).
+#[inline]
+pub(super) fn lerp(va: f64, vb: f64, w: f64) -> f64 {
+    if w == 0.0 {
+        va
+    } else {
+        (1.0 - w) * va + w * vb
+    }
+}
+
+/// The abscissae of a grid's columns as arrays (one entry per column) with what the two
+/// evaluations of the surface need per column, and the buffers of one row.
+///
+/// Per column: f0, the flats' deviation at the first evaluation; with a map, w0 and w, the
+/// first evaluation's weights in its arc interval (w0 = 0 where it has no interval: on a
+/// sample or outside a short map, then va holds its value) and len, the interval's length.
+/// Per point of a row (with a map): va, vb, the map at the interval's two sample rows, set by
+/// the caller; the first step gives rho0, theta1, s1 and, with a map, w1 = w + ds / len and
+/// v1 = lerp(va, vb, w1) (the second evaluation when it stays in the interval); the caller
+/// then sets r1, the second evaluation's deviation, for the heights.
 pub(super) struct RowPasses {
     x: Vec<f64>,
     a: Vec<f64>,
     theta0: Vec<f64>,
     inv_cos: Vec<f64>,
+    f0: Vec<f64>,
+    w0: Vec<f64>,
     w: Vec<f64>,
     len: Vec<f64>,
-    /// Radial deviation r(theta0) of the first evaluation, set by the caller.
-    pub(super) r0: Vec<f64>,
-    /// rho0 = base + r0.
+    /// The map at the first sample row of the interval (the value where there is none).
+    pub(super) va: Vec<f64>,
+    /// The map at the second sample row of the interval.
+    pub(super) vb: Vec<f64>,
+    /// rho0 = base + r0, r0 = f0 + lerp(va, vb, w0) with a map, f0 without.
     rho0: Vec<f64>,
     /// The first step's angle theta1.
     theta1: Vec<f64>,
@@ -83,6 +105,8 @@ pub(super) struct RowPasses {
     pub(super) s1: Vec<f64>,
     /// Weight w + R (theta1 - theta0) / len of the second evaluation in the first one's interval.
     pub(super) w1: Vec<f64>,
+    /// lerp(va, vb, w1): the map at the second evaluation where w1 lies in [0, 1].
+    pub(super) v1: Vec<f64>,
     /// Radial deviation r(theta1) of the second evaluation, set by the caller.
     pub(super) r1: Vec<f64>,
     /// Whether the AVX path is taken.
@@ -90,23 +114,43 @@ pub(super) struct RowPasses {
 }
 
 impl RowPasses {
-    /// The columns `abscissae` with the first evaluation's arc weights and interval lengths
-    /// (`weights`, one pair per column; ignored unless a pass asks for the second weight).
-    pub(super) fn new(abscissae: &[Abscissa], weights: impl Iterator<Item = (f64, f64)>) -> Self {
+    /// The columns `abscissae` with the flats' deviation `f0` at the first evaluation and,
+    /// for a map, `weights` (w0, w, len) per column as in the type's documentation (any
+    /// values without a map).
+    pub(super) fn new(
+        abscissae: &[Abscissa],
+        f0: &[f64],
+        weights: impl Iterator<Item = (f64, f64, f64)>,
+    ) -> Self {
         let n = abscissae.len();
-        let (w, len) = weights.unzip();
+        assert_eq!(f0.len(), n, "one flats' deviation per column");
+        let (mut w0, mut w, mut len) = (
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+        );
+        for (a, b, c) in weights.take(n) {
+            w0.push(a);
+            w.push(b);
+            len.push(c);
+        }
+        assert_eq!(len.len(), n, "one weight triple per column");
         Self {
             x: abscissae.iter().map(|a| a.x).collect(),
             a: abscissae.iter().map(|a| a.a).collect(),
             theta0: abscissae.iter().map(|a| a.theta0).collect(),
             inv_cos: abscissae.iter().map(|a| a.inv_cos).collect(),
+            f0: f0.to_vec(),
+            w0,
             w,
             len,
-            r0: vec![0.0; n],
+            va: vec![0.0; n],
+            vb: vec![0.0; n],
             rho0: vec![0.0; n],
             theta1: vec![0.0; n],
             s1: vec![0.0; n],
             w1: vec![0.0; n],
+            v1: vec![0.0; n],
             r1: vec![0.0; n],
             avx: avx_available(),
         }
@@ -128,26 +172,34 @@ impl RowPasses {
         }
     }
 
-    /// The first step from `r0`: rho0 = base + r0, theta1 = [`Abscissa::next_angle`] (rho0),
-    /// s1 = s_c + R theta1 and, with `WEIGHTS`, w1 = w + R (theta1 - theta0) / len.
-    pub(super) fn first_step<const WEIGHTS: bool>(&mut self, radius: f64, s_c_m: f64, base: f64) {
+    /// The first step: rho0 = base + r0 (r0 = f0 + lerp(va, vb, w0) with `MAP`, else f0),
+    /// theta1 = [`Abscissa::next_angle`] (rho0), s1 = s_c + R theta1 and, with `MAP`,
+    /// w1 = w + R (theta1 - theta0) / len and v1 = lerp(va, vb, w1).
+    pub(super) fn first_step<const MAP: bool>(&mut self, radius: f64, s_c_m: f64, base: f64) {
         let n = self.x.len();
         let mut done = 0;
         #[cfg(target_arch = "x86_64")]
         if self.avx {
             // SAFETY: the CPU has AVX (`avx_available`).
-            done = unsafe { self.first_step_avx::<WEIGHTS>(radius, s_c_m, base) };
+            done = unsafe { self.first_step_avx::<MAP>(radius, s_c_m, base) };
         }
         for i in done..n {
             let x = self.abscissa(i);
-            let rho0 = base + self.r0[i];
+            let r0 = if MAP {
+                self.f0[i] + lerp(self.va[i], self.vb[i], self.w0[i])
+            } else {
+                self.f0[i]
+            };
+            let rho0 = base + r0;
             let theta1 = x.next_angle(rho0);
             self.rho0[i] = rho0;
             self.theta1[i] = theta1;
             self.s1[i] = s_c_m + radius * theta1;
-            if WEIGHTS {
+            if MAP {
                 let ds = radius * (theta1 - x.theta0);
-                self.w1[i] = self.w[i] + ds / self.len[i];
+                let w1 = self.w[i] + ds / self.len[i];
+                self.w1[i] = w1;
+                self.v1[i] = lerp(self.va[i], self.vb[i], w1);
             }
         }
     }
@@ -173,10 +225,10 @@ impl RowPasses {
     /// [`RowPasses::first_step`] on the full groups of four; returns how many points it did.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx")]
-    fn first_step_avx<const WEIGHTS: bool>(&mut self, radius: f64, s_c_m: f64, base: f64) -> usize {
+    fn first_step_avx<const MAP: bool>(&mut self, radius: f64, s_c_m: f64, base: f64) -> usize {
         use std::arch::x86_64::*;
         let n4 = self.x.len() / 4 * 4;
-        let (vr, vs, vb) = (
+        let (vr, vs, vbase) = (
             _mm256_set1_pd(radius),
             _mm256_set1_pd(s_c_m),
             _mm256_set1_pd(base),
@@ -192,16 +244,27 @@ impl RowPasses {
                     ld(&self.theta0),
                     ld(&self.inv_cos),
                 );
-                let rho0 = _mm256_add_pd(vb, ld(&self.r0));
+                let (va, vb) = if MAP {
+                    (ld(&self.va), ld(&self.vb))
+                } else {
+                    (_mm256_setzero_pd(), _mm256_setzero_pd())
+                };
+                let r0 = if MAP {
+                    _mm256_add_pd(ld(&self.f0), lerp_avx(va, vb, ld(&self.w0), one))
+                } else {
+                    ld(&self.f0)
+                };
+                let rho0 = _mm256_add_pd(vbase, r0);
                 let theta1 = next_angle_avx(x, a, theta0, inv_cos, rho0, half, one);
                 _mm256_storeu_pd(self.rho0.as_mut_ptr().add(i), rho0);
                 _mm256_storeu_pd(self.theta1.as_mut_ptr().add(i), theta1);
                 let s1 = _mm256_add_pd(vs, _mm256_mul_pd(vr, theta1));
                 _mm256_storeu_pd(self.s1.as_mut_ptr().add(i), s1);
-                if WEIGHTS {
+                if MAP {
                     let ds = _mm256_mul_pd(vr, _mm256_sub_pd(theta1, theta0));
                     let w1 = _mm256_add_pd(ld(&self.w), _mm256_div_pd(ds, ld(&self.len)));
                     _mm256_storeu_pd(self.w1.as_mut_ptr().add(i), w1);
+                    _mm256_storeu_pd(self.v1.as_mut_ptr().add(i), lerp_avx(va, vb, w1, one));
                 }
             }
         }
@@ -255,6 +318,25 @@ impl RowPasses {
         }
         n4
     }
+}
+
+/// [`lerp`] on four lanes: (1 - w) va + w vb, va where w = 0 (ordered equality, as `==`).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+#[inline]
+fn lerp_avx(
+    va: std::arch::x86_64::__m256d,
+    vb: std::arch::x86_64::__m256d,
+    w: std::arch::x86_64::__m256d,
+    one: std::arch::x86_64::__m256d,
+) -> std::arch::x86_64::__m256d {
+    use std::arch::x86_64::*;
+    let mixed = _mm256_add_pd(
+        _mm256_mul_pd(_mm256_sub_pd(one, w), va),
+        _mm256_mul_pd(w, vb),
+    );
+    let at_first = _mm256_cmp_pd::<_CMP_EQ_OQ>(w, _mm256_setzero_pd());
+    _mm256_blendv_pd(mixed, va, at_first)
 }
 
 /// [`Abscissa::next_angle`] on four lanes, the same operations in the same order:
@@ -325,14 +407,30 @@ mod tests {
         for n in 0..=11 {
             let xs = abscissae(n, -r / 3.0, r / 3.0, n as u64);
             let columns: Vec<Abscissa> = xs.iter().map(|&x| Abscissa::new(x, r)).collect();
-            let weights: Vec<(f64, f64)> = (0..n).map(|_| (rnd(), 0.25e-3)).collect();
-            let mut vector = RowPasses::new(&columns, weights.iter().copied());
-            let mut scalar = RowPasses::new(&columns, weights.iter().copied()).scalar_only();
-            for (i, v) in vector.r0.iter_mut().enumerate() {
-                // Every third point on the nominal circle (theta1 = theta0: no secant step).
-                *v = if i % 3 == 0 { 0.0 } else { -0.3e-3 * rnd() };
+            // Every third column on a sample (w0 = 0), the others inside an interval.
+            let weights: Vec<(f64, f64, f64)> = (0..n)
+                .map(|i| {
+                    let w = rnd();
+                    (if i % 3 == 1 { 0.0 } else { w }, w, 0.25e-3)
+                })
+                .collect();
+            // Every third point on the nominal circle (theta1 = theta0: no secant step).
+            let f0: Vec<f64> = (0..n)
+                .map(|i| if i % 3 == 0 { 0.0 } else { -1e-5 * rnd() })
+                .collect();
+            let mut vector = RowPasses::new(&columns, &f0, weights.iter().copied());
+            let mut scalar = RowPasses::new(&columns, &f0, weights.iter().copied()).scalar_only();
+            for i in 0..n {
+                let (va, vb) = if i % 3 == 0 {
+                    (0.0, 0.0)
+                } else {
+                    (-0.3e-3 * rnd(), -0.3e-3 * rnd())
+                };
+                vector.va[i] = va;
+                vector.vb[i] = vb;
             }
-            scalar.r0.clone_from(&vector.r0);
+            scalar.va.clone_from(&vector.va);
+            scalar.vb.clone_from(&vector.vb);
             vector.first_step::<true>(r, 1.3, r);
             scalar.first_step::<true>(r, 1.3, r);
             for (name, a, b) in [
@@ -340,6 +438,7 @@ mod tests {
                 ("theta1", &vector.theta1, &scalar.theta1),
                 ("s1", &vector.s1, &scalar.s1),
                 ("w1", &vector.w1, &scalar.w1),
+                ("v1", &vector.v1, &scalar.v1),
             ] {
                 let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
                 assert_eq!(bits(a), bits(b), "{name}, row of {n}");
@@ -349,6 +448,22 @@ mod tests {
             }
             scalar.r1.clone_from(&vector.r1);
             let (mut hv, mut hs) = (vec![0.0; n], vec![0.0; n]);
+            // Without a map: rho0 from f0 alone.
+            vector.first_step::<false>(r, 1.3, r);
+            scalar.first_step::<false>(r, 1.3, r);
+            assert_eq!(
+                vector
+                    .theta1
+                    .iter()
+                    .map(|x| x.to_bits())
+                    .collect::<Vec<_>>(),
+                scalar
+                    .theta1
+                    .iter()
+                    .map(|x| x.to_bits())
+                    .collect::<Vec<_>>(),
+                "theta1 without a map, row of {n}"
+            );
             vector.heights(r, r, &mut hv);
             scalar.heights(r, r, &mut hs);
             for (i, (a, b)) in hv.iter().zip(&hs).enumerate() {

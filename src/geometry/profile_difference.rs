@@ -248,8 +248,7 @@ impl ContactGeometry {
         let r = self.radius_m();
         let n = abscissae.len();
         let has_flats = self.surface.has_flats();
-        let mut rows = RowPasses::new(abscissae, std::iter::repeat_n((0.0, 1.0), n));
-        rows.r0.copy_from_slice(flats0);
+        let mut rows = RowPasses::new(abscissae, flats0, std::iter::repeat_n((0.0, 0.0, 1.0), n));
         let mut wheel = vec![0.0; n];
         let mut wheel_base: Option<u64> = None;
         for (row, &y) in out.chunks_exact_mut(n.max(1)).zip(ys) {
@@ -273,10 +272,10 @@ impl ContactGeometry {
         }
     }
 
-    /// [`ContactGeometry::sample_grid`] with one map (the usual case): per row, the map values
-    /// of the first evaluation (the two rows of its arc interval kept), the first step over
-    /// the row, the second evaluation (in the same interval when it stays there) and the
-    /// heights over the row.
+    /// [`ContactGeometry::sample_grid`] with one map (the usual case): per row, the map at the
+    /// two sample rows of each first evaluation's arc interval, the first step over the row
+    /// (with both interpolations in the interval), the second evaluation where it leaves the
+    /// interval, and the heights over the row.
     #[allow(clippy::too_many_arguments)]
     fn sample_one_map(
         &self,
@@ -293,44 +292,39 @@ impl ContactGeometry {
         let has_flats = self.surface.has_flats();
         let intervals: Vec<Option<(usize, usize, f64)>> =
             arcs.iter().map(|a| a.interval()).collect();
-        let mut rows = RowPasses::new(abscissae, arcs.iter().map(|a| a.weight_and_length_m()));
-        let mut pairs = vec![(0.0, 0.0); n];
-        let lerp = |va: f64, vb: f64, w: f64| {
-            if w == 0.0 {
-                va
-            } else {
-                (1.0 - w) * va + w * vb
-            }
-        };
+        let weights = arcs.iter().zip(&intervals).map(|(a, iv)| {
+            let (w, len) = a.weight_and_length_m();
+            (iv.map_or(0.0, |(_, _, w0)| w0), w, len)
+        });
+        let mut rows = RowPasses::new(abscissae, flats0, weights);
         for (row, &y) in out.chunks_exact_mut(n.max(1)).zip(ys) {
             let lw = map.line_weights(self.running_line_y_m + y);
             let base = r - self.wheel_profile.height_m(y);
             let rail = self.rail_profile.height_m(y);
-            for (ix, r0) in rows.r0.iter_mut().enumerate() {
-                let v0 = match intervals[ix] {
-                    Some((i0, i1, w)) => {
-                        let (va, vb) = map.row_pair(i0, i1, lw);
-                        pairs[ix] = (va, vb);
-                        lerp(va, vb, w)
+            let gather = rows.va.iter_mut().zip(rows.vb.iter_mut());
+            for (((va, vb), iv), a) in gather.zip(&intervals).zip(arcs) {
+                (*va, *vb) = match *iv {
+                    Some((i0, i1, _)) => map.row_pair(i0, i1, lw),
+                    None => {
+                        let v = map.value_at(*a, lw);
+                        (v, v)
                     }
-                    None => map.value_at(arcs[ix], lw),
                 };
-                *r0 = flats0[ix] + v0;
             }
             rows.first_step::<true>(r, s_c_m, base);
-            for (ix, r1) in rows.r1.iter_mut().enumerate() {
-                let s1 = rows.s1[ix];
-                let w1 = rows.w1[ix];
+            let second = rows.s1.iter().zip(&rows.w1).zip(&rows.v1).zip(&intervals);
+            for (r1, (((&s1, &w1), &v1), iv)) in rows.r1.iter_mut().zip(second) {
                 let f1 = if has_flats {
                     self.surface.flats_deviation_m(s1)
                 } else {
                     0.0
                 };
-                let v1 = match intervals[ix] {
-                    Some(_) if (0.0..=1.0).contains(&w1) => lerp(pairs[ix].0, pairs[ix].1, w1),
-                    _ => map.value_with(s1, lw),
+                let v = if iv.is_some() && (0.0..=1.0).contains(&w1) {
+                    v1
+                } else {
+                    map.value_with(s1, lw)
                 };
-                *r1 = f1 + v1;
+                *r1 = f1 + v;
             }
             rows.heights(r, base, row);
             for o in row.iter_mut() {
