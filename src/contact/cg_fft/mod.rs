@@ -5,8 +5,11 @@
 //!   (O(N log N) per product, O(N) memory) and the circulant preconditioner C^-1;
 //! - [`solve`]: [`solve_cg`], the constrained CG iteration of Polonsky & Keer (1999) for a
 //!   prescribed approach, force, or approach in series with a compliance;
-//! - [`masked`]: [`solve_masked`], plain CG on a fixed contact set (the tangent stiffness).
+//! - [`masked`]: [`solve_masked`], plain CG on a fixed contact set (the tangent stiffness);
+//! - `lanes`: the CG's passes over the grid as fixed-order multi-lane sums (vectorised, AVX2
+//!   when the CPU has it, the same bits either way).
 
+mod lanes;
 pub mod masked;
 pub mod operator;
 pub mod solve;

@@ -34,6 +34,7 @@
 //! (docs/numerics.md, "Mixed precision in the CG").
 
 use super::FftInfluence;
+use super::lanes::Passes;
 use crate::contact::{ContactError, Load};
 
 /// Iterations between f64 FFT refreshes of u = A p. The incremental updates (u -= tau A t,
@@ -188,6 +189,7 @@ pub fn solve_cg(
     );
     t.fill(0.0);
     let problem = Problem {
+        passes: Passes::detect(),
         h,
         h_min: h.iter().copied().fold(f64::INFINITY, f64::min),
         line: load.approach_line(element_area_m2),
@@ -251,9 +253,7 @@ pub fn solve_cg(
             let gz = preconditioned_direction(op, &problem, pressure, masked, z, gap.loaded)?;
             let beta = if state.restart { 0.0 } else { gz / state.g_old };
             // t = P z + beta t: zero off the loaded set.
-            for (ti, (&zi, &pi)) in t.iter_mut().zip(z.iter().zip(pressure.iter())) {
-                *ti = if pi > 0.0 { zi + beta * *ti } else { 0.0 };
-            }
+            problem.passes.direction(t, z, pressure, beta);
             state.g_old = gz;
             if state.single {
                 op.apply_single(t, r);
@@ -262,17 +262,19 @@ pub fn solve_cg(
                 op.apply(t, r);
             }
             let tau = step_length(&problem, pressure, masked, t, r, gap.loaded)?;
-            state.project_step(pressure, t, g, tau, u, r);
+            state.project_step(problem.passes, pressure, t, g, tau, u, r);
             state.sync_displacement(op, u);
         }
         if let Some(s) = problem.target_sum {
-            rescale_to_sum(pressure, u, s)?;
+            rescale_to_sum(problem.passes, pressure, u, s)?;
         }
     }
 }
 
 /// The fixed data of one solve.
 struct Problem<'a> {
+    /// The vector passes (fixed-order lane sums) for this CPU.
+    passes: Passes,
     /// Profile difference on the grid in m.
     h: &'a [f64],
     /// Its minimum in m.
@@ -330,15 +332,15 @@ fn start(
     u_known: bool,
     u_age: &mut usize,
 ) -> bool {
-    let h = problem.h;
+    let (h, passes) = (problem.h, problem.passes);
     let cold = pressure.iter().all(|&p| p <= 0.0);
     let Some((delta0, kappa)) = problem.line else {
         let s = problem.target_sum.unwrap_or(0.0);
         if cold {
             pressure.fill(s / h.len() as f64);
         } else {
-            let sum: f64 = pressure.iter().sum();
-            pressure.iter_mut().for_each(|p| *p *= s / sum);
+            let sum = passes.sum(pressure);
+            passes.scale(pressure, s / sum);
         }
         return false;
     };
@@ -351,24 +353,19 @@ fn start(
         op.apply(pressure, u);
         *u_age = 0;
     }
-    let (mut num, mut sum, mut pu) = (0.0, 0.0, 0.0);
-    for ((&p, &hi), &ui) in pressure.iter().zip(h).zip(u.iter()) {
-        num += p * (delta0 - hi);
-        sum += p;
-        pu += p * ui;
-    }
-    let den = pu + kappa * sum * sum;
+    let sums = passes.start_sums(pressure, h, u, delta0);
+    let (num, den) = (sums.num, sums.pu + kappa * sums.sum * sums.sum);
     if den > 0.0 && num > 0.0 {
         let s = num / den;
-        pressure.iter_mut().for_each(|p| *p *= s);
-        u.iter_mut().for_each(|ui| *ui *= s);
+        passes.scale(pressure, s);
+        passes.scale(u, s);
     }
     true
 }
 
 /// The gap g = u + h - delta into `g`, its loaded part (the CG residual) into `masked`, and
-/// the convergence measures; `None` when no element is loaded. The loops are written
-/// branch-free over zipped slices so that they vectorise.
+/// the convergence measures; `None` when no element is loaded. The sums are the fixed-order
+/// lane sums of [`Passes`].
 fn gap_residual(
     problem: &Problem,
     pressure: &[f64],
@@ -377,75 +374,36 @@ fn gap_residual(
     masked: &mut [f64],
     iterations: usize,
 ) -> Result<Option<Gap>, ContactError> {
-    let (n_c, delta, big_g, violations, limit, scale) = match problem.line {
+    let passes = problem.passes;
+    let delta = match problem.line {
         // The approach does not depend on the gap: one pass after the pressure sum.
-        Some((delta0, kappa)) => {
-            let p_sum: f64 = pressure.iter().sum();
-            let delta = delta0 - kappa * p_sum;
-            let scale = (delta - problem.h_min).max(f64::MIN_POSITIVE);
-            let limit = -problem.settings.tolerance * scale;
-            let (mut n_c, mut big_g, mut violations) = (0usize, 0.0, 0usize);
-            for (((gi, mi), (&ui, &hi)), &pi) in g
-                .iter_mut()
-                .zip(masked.iter_mut())
-                .zip(u.iter().zip(problem.h))
-                .zip(pressure)
-            {
-                let v = (ui + hi) - delta;
-                *gi = v;
-                let on = pi > 0.0;
-                n_c += usize::from(on);
-                let m = if on { v } else { 0.0 };
-                *mi = m;
-                big_g += m * m;
-                violations += usize::from(!on && v < limit);
-            }
-            (n_c, delta, big_g, violations, limit, scale)
-        }
+        Some((delta0, kappa)) => delta0 - kappa * passes.sum(pressure),
         // A prescribed force: the approach is the mean gap over the loaded set.
         None => {
-            let (mut n_c, mut mean) = (0usize, 0.0);
-            for (gi, (&ui, &hi)) in g.iter_mut().zip(u.iter().zip(problem.h)) {
-                *gi = ui + hi;
-            }
-            for (&gi, &pi) in g.iter().zip(pressure) {
-                let on = pi > 0.0;
-                n_c += usize::from(on);
-                mean += if on { gi } else { 0.0 };
-            }
+            let (n_c, sum) = passes.loaded_gap_sum(u, problem.h, pressure);
             if n_c == 0 {
                 return Ok(None);
             }
-            let delta = mean / n_c as f64;
-            let scale = (delta - problem.h_min).max(f64::MIN_POSITIVE);
-            let limit = -problem.settings.tolerance * scale;
-            let (mut big_g, mut violations) = (0.0, 0usize);
-            for ((gi, mi), &pi) in g.iter_mut().zip(masked.iter_mut()).zip(pressure) {
-                let v = *gi - delta;
-                *gi = v;
-                let on = pi > 0.0;
-                let m = if on { v } else { 0.0 };
-                *mi = m;
-                big_g += m * m;
-                violations += usize::from(!on && v < limit);
-            }
-            (n_c, delta, big_g, violations, limit, scale)
+            sum / n_c as f64
         }
     };
-    if n_c == 0 {
+    let scale = (delta - problem.h_min).max(f64::MIN_POSITIVE);
+    let limit = -problem.settings.tolerance * scale;
+    let sums = passes.gap(u, problem.h, pressure, delta, limit, g, masked);
+    if sums.loaded == 0 {
         return Ok(None);
     }
-    if !big_g.is_finite() {
+    if !sums.squares.is_finite() {
         return Err(ContactError::Numerical(format!(
             "non-finite gap residual after {iterations} CG iterations"
         )));
     }
     Ok(Some(Gap {
-        loaded: n_c,
+        loaded: sums.loaded,
         delta,
         limit,
-        residual: (big_g / n_c as f64).sqrt() / scale,
-        violations,
+        residual: (sums.squares / sums.loaded as f64).sqrt() / scale,
+        violations: sums.violations,
     }))
 }
 
@@ -461,12 +419,12 @@ fn preconditioned_direction(
 ) -> Result<f64, ContactError> {
     op.apply_inverse(masked, z);
     if problem.target_sum.is_some() {
-        let z_mean = loaded_mean(z, pressure, loaded);
+        let z_mean = problem.passes.masked_sum(z, pressure) / loaded as f64;
         z.iter_mut().for_each(|zi| *zi -= z_mean);
     }
     // g is zero off the loaded set, so g'z needs no mask; z is masked where it is used (the
     // direction update).
-    let gz: f64 = masked.iter().zip(z.iter()).map(|(&mi, &zi)| mi * zi).sum();
+    let gz = problem.passes.dot(masked, z);
     if !(gz > 0.0 && gz.is_finite()) {
         return Err(ContactError::Numerical(format!(
             "preconditioned residual g'z = {gz:e} is not positive"
@@ -486,19 +444,15 @@ fn step_length(
     loaded: usize,
 ) -> Result<f64, ContactError> {
     let r_mean = if problem.target_sum.is_some() {
-        loaded_mean(r, pressure, loaded)
+        problem.passes.masked_sum(r, pressure) / loaded as f64
     } else {
         0.0
     };
-    let (mut num, mut den, mut t_sum) = (0.0, 0.0, 0.0);
-    for ((&mi, &ti), &ri) in masked.iter().zip(t).zip(r) {
-        num += mi * ti;
-        den += (ri - r_mean) * ti;
-        t_sum += ti;
-    }
+    let sums = problem.passes.step_sums(masked, t, r, r_mean);
+    let (num, mut den) = (sums.num, sums.den);
     // The series spring's part of t'(A + kappa 1 1')t.
     if let Some((_, kappa)) = problem.line {
-        den += kappa * t_sum * t_sum;
+        den += kappa * sums.t_sum * sums.t_sum;
     }
     if !(den > 0.0 && den.is_finite()) {
         return Err(ContactError::Numerical(format!(
@@ -506,15 +460,6 @@ fn step_length(
         )));
     }
     Ok(num / den)
-}
-
-/// Mean of `v` over the `loaded` elements with p > 0.
-fn loaded_mean(v: &[f64], pressure: &[f64], loaded: usize) -> f64 {
-    v.iter()
-        .zip(pressure)
-        .map(|(&vi, &pi)| if pi > 0.0 { vi } else { 0.0 })
-        .sum::<f64>()
-        / loaded as f64
 }
 
 impl IterationState<'_> {
@@ -571,6 +516,7 @@ impl IterationState<'_> {
     /// ([`IterationState::sync_displacement`] adds the changed elements' columns).
     fn project_step(
         &mut self,
+        passes: Passes,
         pressure: &mut [f64],
         t: &[f64],
         g: &[f64],
@@ -578,27 +524,8 @@ impl IterationState<'_> {
         u: &mut [f64],
         r: &[f64],
     ) {
-        self.restart = false;
         self.changed.clear();
-        let n = pressure.len();
-        let (t, g, u, r) = (&t[..n], &g[..n], &mut u[..n], &r[..n]);
-        for i in 0..n {
-            u[i] -= tau * r[i];
-            let pi = pressure[i];
-            if pi > 0.0 {
-                let stepped = pi - tau * t[i];
-                if stepped < 0.0 {
-                    self.changed.push((i, -stepped));
-                    pressure[i] = 0.0;
-                } else {
-                    pressure[i] = stepped;
-                }
-            } else if g[i] < 0.0 {
-                pressure[i] = -tau * g[i];
-                self.changed.push((i, pressure[i]));
-                self.restart = true;
-            }
-        }
+        self.restart = passes.project(pressure, t, g, tau, u, r, self.changed);
     }
 
     /// Bring u = A p up to date after a pressure change (the step's u -= tau A t already
@@ -617,16 +544,21 @@ impl IterationState<'_> {
 
 /// Scale the pressure (and its displacement u = A p) to the element sum `target` (a
 /// prescribed force over the element area).
-fn rescale_to_sum(pressure: &mut [f64], u: &mut [f64], target: f64) -> Result<(), ContactError> {
-    let sum: f64 = pressure.iter().sum();
+fn rescale_to_sum(
+    passes: Passes,
+    pressure: &mut [f64],
+    u: &mut [f64],
+    target: f64,
+) -> Result<(), ContactError> {
+    let sum = passes.sum(pressure);
     if sum.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
         return Err(ContactError::Numerical(
             "CG pressure vanished under a prescribed force".to_string(),
         ));
     }
     let factor = target / sum;
-    pressure.iter_mut().for_each(|p| *p *= factor);
-    u.iter_mut().for_each(|ui| *ui *= factor);
+    passes.scale(pressure, factor);
+    passes.scale(u, factor);
     Ok(())
 }
 
