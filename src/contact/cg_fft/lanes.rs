@@ -68,6 +68,7 @@ macro_rules! pass {
     ($(#[$doc:meta])* explicit $name:ident, $avx2:path, $lanes:ident ($($arg:ident : $ty:ty),*) -> $ret:ty) => {
         impl Passes {
             $(#[$doc])*
+            #[allow(clippy::too_many_arguments)]
             pub(super) fn $name(self, $($arg: $ty),*) -> $ret {
                 #[cfg(target_arch = "x86_64")]
                 if self.avx2 {
@@ -81,6 +82,7 @@ macro_rules! pass {
     ($(#[$doc:meta])* $name:ident, $avx2:ident, $lanes:ident ($($arg:ident : $ty:ty),*) $(-> $ret:ty)?) => {
         impl Passes {
             $(#[$doc])*
+            #[allow(clippy::too_many_arguments)]
             pub(super) fn $name(self, $($arg: $ty),*) $(-> $ret)? {
                 #[cfg(target_arch = "x86_64")]
                 if self.avx2 {
@@ -311,7 +313,7 @@ fn gap_element(
     *m = mv;
     l.squares[j] += mv * mv;
     l.loaded[j] += on(p);
-    l.violations[j] += if !(p > 0.0) && v < limit { 1.0 } else { 0.0 };
+    l.violations[j] += if on(p) == 0.0 && v < limit { 1.0 } else { 0.0 };
 }
 
 /// The lanes of [`gap_lanes`] continued over the slices (element i to lane i mod 8).
@@ -436,7 +438,7 @@ fn start_sums_into(l: &mut [[f64; LANES]; 3], p: &[f64], h: &[f64], u: &[f64], d
 }
 
 pass!(
-    /// The projected step of the CG ([`super::solve_cg`]'s `project_step`): u_i -= tau r_i
+    /// The projected step of the CG ([`super::solve_cg`]): u_i -= tau r_i
     /// everywhere; on the loaded set p_i -= tau t_i, a negative result set to zero (element
     /// and the pressure removed pushed to `changed`); an unloaded element with g_i < 0
     /// admitted with p_i = -tau g_i (element and pressure pushed). Returns whether an element
@@ -670,7 +672,7 @@ mod avx2 {
         {
             let mut stepped = [zero; 2];
             let mut events = 0;
-            for k in 0..2 {
+            for (k, st) in stepped.iter_mut().enumerate() {
                 store(
                     uc,
                     k,
@@ -682,7 +684,7 @@ mod avx2 {
                 let emptied = _mm256_and_pd(on, _mm256_cmp_pd::<_CMP_LT_OQ>(s, zero));
                 let admit = _mm256_andnot_pd(on, _mm256_cmp_pd::<_CMP_LT_OQ>(load(gc, k), zero));
                 events |= _mm256_movemask_pd(_mm256_or_pd(emptied, admit));
-                stepped[k] = _mm256_blendv_pd(pv, s, on);
+                *st = _mm256_blendv_pd(pv, s, on);
             }
             if events == 0 {
                 store(pc, 0, stepped[0]);

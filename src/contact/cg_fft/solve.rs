@@ -262,7 +262,14 @@ pub fn solve_cg(
                 op.apply(t, r);
             }
             let tau = step_length(&problem, pressure, masked, t, r, gap.loaded)?;
-            state.project_step(problem.passes, pressure, t, g, tau, u, r);
+            // p -= tau t on the loaded set, negative results set to zero; unloaded elements
+            // with a negative gap admitted with p = -tau g (restarting the conjugacy); in the
+            // same pass u -= tau A t, the step's part of the displacement update
+            // (`sync_displacement` adds the changed elements' columns).
+            state.changed.clear();
+            state.restart = problem
+                .passes
+                .project(pressure, t, g, tau, u, r, state.changed);
             state.sync_displacement(op, u);
         }
         if let Some(s) = problem.target_sum {
@@ -508,24 +515,6 @@ impl IterationState<'_> {
             }
         }
         self.restart = true;
-    }
-
-    /// p -= tau t on the loaded set, negative results set to zero; unloaded elements with a
-    /// negative gap admitted with p = -tau g (restarting the conjugacy). In the same pass
-    /// u -= tau A t (A t in `r`), the step's part of the displacement update
-    /// ([`IterationState::sync_displacement`] adds the changed elements' columns).
-    fn project_step(
-        &mut self,
-        passes: Passes,
-        pressure: &mut [f64],
-        t: &[f64],
-        g: &[f64],
-        tau: f64,
-        u: &mut [f64],
-        r: &[f64],
-    ) {
-        self.changed.clear();
-        self.restart = passes.project(pressure, t, g, tau, u, r, self.changed);
     }
 
     /// Bring u = A p up to date after a pressure change (the step's u -= tau A t already
