@@ -376,16 +376,32 @@ fn rail_under_moving_load(
     }
     let mut rail_spectra = vec![vec![c64::new(0.0, 0.0); n_bins]; np];
     let mut interval = ReceptanceInterval::default();
+    let (mut y_re, mut y_im) = (vec![0.0; np], vec![0.0; np]);
     for k in 1..=last_bin {
         let t = interval.locate(rail, k as f64 * df, first_node, np);
         let x = &spectra[k * np..(k + 1) * np];
-        for (q, row) in rail_spectra.iter_mut().enumerate() {
-            let (ga, gb) = (&interval.ga[q * np..], &interval.gb[q * np..]);
-            let mut y = c64::new(0.0, 0.0);
-            for ((ga, gb), s) in ga.iter().zip(gb).zip(x) {
-                y += (ga * (1.0 - t) + gb * t) * s;
+        // Y_q = sum_p ((1 - t) Ga_qp + t Gb_qp) X_p, the terms of each Y_q added in the order
+        // of p as one complex sum per q would, the P sums side by side (independent, so that
+        // they fill the vector registers instead of waiting on one another).
+        y_re.fill(0.0);
+        y_im.fill(0.0);
+        let g = &interval;
+        for (p, s) in x.iter().enumerate() {
+            let col = p * np..(p + 1) * np;
+            let columns = g.ga_re[col.clone()]
+                .iter()
+                .zip(&g.ga_im[col.clone()])
+                .zip(g.gb_re[col.clone()].iter().zip(&g.gb_im[col]));
+            for ((yr, yi), ((ar, ai), (br, bi))) in
+                y_re.iter_mut().zip(y_im.iter_mut()).zip(columns)
+            {
+                let (lr, li) = (ar * (1.0 - t) + br * t, ai * (1.0 - t) + bi * t);
+                *yr += lr * s.re - li * s.im;
+                *yi += lr * s.im + li * s.re;
             }
-            row[k] = y;
+        }
+        for ((row, &yr), &yi) in rail_spectra.iter_mut().zip(&y_re).zip(&y_im) {
+            row[k] = c64::new(yr, yi);
         }
     }
     let mut scratch = inverse.make_scratch_vec();
@@ -405,13 +421,16 @@ fn rail_under_moving_load(
 }
 
 /// The two solve frequencies around a bin's frequency and their receptances among the
-/// touched nodes, copied row by row (G_qp at `[q * P + p]`) when a bin enters a new interval.
+/// touched nodes, copied column by column into real and imaginary parts (G_qp at `[p * P + q]`)
+/// when a bin enters a new interval.
 #[derive(Default)]
 struct ReceptanceInterval {
     /// Indices of the lower and upper solve frequencies (`None` before the first bin).
     at: Option<(usize, usize)>,
-    ga: Vec<c64>,
-    gb: Vec<c64>,
+    ga_re: Vec<f64>,
+    ga_im: Vec<f64>,
+    gb_re: Vec<f64>,
+    gb_im: Vec<f64>,
 }
 
 impl ReceptanceInterval {
@@ -429,14 +448,18 @@ impl ReceptanceInterval {
             (j - 1, j, (f_hz - freqs[j - 1]) / (freqs[j] - freqs[j - 1]))
         };
         if self.at != Some((a, b)) {
-            let rows = |g: &Mat<c64>, out: &mut Vec<c64>| {
-                out.clear();
-                for q in first_node..first_node + np {
-                    out.extend((first_node..first_node + np).map(|p| g[(q, p)]));
+            let columns = |g: &Mat<c64>, re: &mut Vec<f64>, im: &mut Vec<f64>| {
+                re.clear();
+                im.clear();
+                for p in first_node..first_node + np {
+                    for q in first_node..first_node + np {
+                        re.push(g[(q, p)].re);
+                        im.push(g[(q, p)].im);
+                    }
                 }
             };
-            rows(rail.receptance_m_per_n[a], &mut self.ga);
-            rows(rail.receptance_m_per_n[b], &mut self.gb);
+            columns(rail.receptance_m_per_n[a], &mut self.ga_re, &mut self.ga_im);
+            columns(rail.receptance_m_per_n[b], &mut self.gb_re, &mut self.gb_im);
             self.at = Some((a, b));
         }
         t

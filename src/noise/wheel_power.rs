@@ -499,13 +499,13 @@ impl OrderSpectra {
 /// W_n(f) of `order` interpolated with `interp` ([`interpolation`]) into `w` (row-major).
 fn interpolated_power(order: &OrderRadiation, interp: [(usize, f64); 2], w: &mut Vec<c64>) {
     let mo = order.modes.len();
+    let [(fa, ta), (fb, tb)] = interp;
+    let (a, b) = (&order.power_w[fa][..mo * mo], &order.power_w[fb][..mo * mo]);
     w.clear();
-    w.extend((0..mo * mo).map(|pq| {
-        interp
-            .iter()
-            .map(|&(f, t)| order.power_w[f][pq] * t)
-            .sum::<c64>()
-    }));
+    // The two weighted terms summed from zero, as a complex sum over `interp` would: one
+    // straight loop the compiler vectorises.
+    let zero = c64::new(0.0, 0.0);
+    w.extend(a.iter().zip(b).map(|(&pa, &pb)| zero + pa * ta + pb * tb));
 }
 
 /// The band powers being summed, W.
