@@ -378,13 +378,14 @@ fn avx_available() -> bool {
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
 
-    const RADIUS_M: f64 = 0.46;
+    /// The wheel radius of the sampling tests, m.
+    pub(in crate::geometry) const RADIUS_M: f64 = 0.46;
 
     /// A deterministic pseudo-random sequence in [0, 1) (xorshift64*).
-    fn sequence(seed: u64) -> impl FnMut() -> f64 {
+    pub(in crate::geometry) fn sequence(seed: u64) -> impl FnMut() -> f64 {
         let mut state = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
         move || {
             state ^= state >> 12;

@@ -427,6 +427,7 @@ impl ProfileDifference for RotatedWheel<'_> {
 mod tests {
     use super::*;
     use crate::geometry::flat::FreshFlat;
+    use crate::geometry::polar_angle::tests::{RADIUS_M, sequence};
 
     /// The grid point by point, as [`ContactGeometry::sample_grid`] computed it before the
     /// row passes (one-map fast path and the general loop over maps): the reference the row
@@ -501,19 +502,6 @@ mod tests {
             }
         }
         out
-    }
-
-    const RADIUS_M: f64 = 0.46;
-
-    /// A deterministic pseudo-random sequence in [0, 1) (xorshift64*).
-    fn sequence(seed: u64) -> impl FnMut() -> f64 {
-        let mut state = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
-        move || {
-            state ^= state >> 12;
-            state ^= state << 25;
-            state ^= state >> 27;
-            (state.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
-        }
     }
 
     /// A map of `lines` lines across [-6, 6] mm with a 0.3 mm deep dip and 20 um noise,
