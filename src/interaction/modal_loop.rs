@@ -361,6 +361,20 @@ impl<'a> TrackStates<'a> {
     }
 }
 
+/// `kernel::<ROWS, CORRECT, PREDICT>` for the element's number of active rows (0 when the
+/// pass does not predict): the const-generic dispatch of [`pass_avx2`] and [`pass_portable`].
+macro_rules! by_active_rows {
+    ($kernel:ident, $c:expr, $z:expr, $psi:expr, $rows:expr, $f:expr) => {
+        match (PREDICT, $rows.active) {
+            (true, 4) => $kernel::<4, CORRECT, PREDICT>($c, $z, $psi, $rows, $f),
+            (true, 3) => $kernel::<3, CORRECT, PREDICT>($c, $z, $psi, $rows, $f),
+            (true, 2) => $kernel::<2, CORRECT, PREDICT>($c, $z, $psi, $rows, $f),
+            (true, 1) => $kernel::<1, CORRECT, PREDICT>($c, $z, $psi, $rows, $f),
+            _ => $kernel::<0, CORRECT, PREDICT>($c, $z, $psi, $rows, $f),
+        }
+    };
+}
+
 /// [`pass_on`] with AVX2 vectors, one chunk of [`LANES`] modes to a vector
 /// ([`pass_on_avx2`]).
 #[cfg(target_arch = "x86_64")]
@@ -372,13 +386,7 @@ fn pass_avx2<const CORRECT: bool, const PREDICT: bool>(
     rows: &ElementRows,
     f_n: f64,
 ) -> PassSums {
-    match (PREDICT, rows.active) {
-        (true, 4) => pass_on_avx2::<4, CORRECT, PREDICT>(c, z, psi, rows, f_n),
-        (true, 3) => pass_on_avx2::<3, CORRECT, PREDICT>(c, z, psi, rows, f_n),
-        (true, 2) => pass_on_avx2::<2, CORRECT, PREDICT>(c, z, psi, rows, f_n),
-        (true, 1) => pass_on_avx2::<1, CORRECT, PREDICT>(c, z, psi, rows, f_n),
-        _ => pass_on_avx2::<0, CORRECT, PREDICT>(c, z, psi, rows, f_n),
-    }
+    by_active_rows!(pass_on_avx2, c, z, psi, rows, f_n)
 }
 
 /// [`pass_on`] for the element's number of active rows, in scalar arithmetic.
@@ -389,13 +397,7 @@ fn pass_portable<const CORRECT: bool, const PREDICT: bool>(
     rows: &ElementRows,
     f_n: f64,
 ) -> PassSums {
-    match (PREDICT, rows.active) {
-        (true, 4) => pass_on::<4, CORRECT, PREDICT>(c, z, psi, rows, f_n),
-        (true, 3) => pass_on::<3, CORRECT, PREDICT>(c, z, psi, rows, f_n),
-        (true, 2) => pass_on::<2, CORRECT, PREDICT>(c, z, psi, rows, f_n),
-        (true, 1) => pass_on::<1, CORRECT, PREDICT>(c, z, psi, rows, f_n),
-        _ => pass_on::<0, CORRECT, PREDICT>(c, z, psi, rows, f_n),
-    }
+    by_active_rows!(pass_on, c, z, psi, rows, f_n)
 }
 
 /// [`pass_on`] written with AVX2 vectors of [`LANES`] modes: the same IEEE operations in

@@ -380,22 +380,36 @@ fn step_sums_lanes(m: &[f64], t: &[f64], r: &[f64], r_mean: f64) -> StepSums {
 /// lane i mod 8).
 #[inline(always)]
 fn step_sums_into(l: &mut [[f64; LANES]; 3], m: &[f64], t: &[f64], r: &[f64], r_mean: f64) {
-    let n = m.len().min(t.len()).min(r.len());
-    let (cm, rm) = m[..n].as_chunks::<LANES>();
-    let (ct, rt) = t[..n].as_chunks::<LANES>();
-    let (cr, rr) = r[..n].as_chunks::<LANES>();
-    let [num, den, ts] = l;
-    for ((a, b), c) in cm.iter().zip(ct).zip(cr) {
+    three_sums_into(l, m, t, r, |a, b, c| [a * b, (c - r_mean) * b, b]);
+}
+
+/// Three lane sums continued over three slices (their common length): element i adds the
+/// three terms `term(a_i, b_i, c_i)` to lane i mod 8 of each.
+#[inline(always)]
+fn three_sums_into(
+    l: &mut [[f64; LANES]; 3],
+    a: &[f64],
+    b: &[f64],
+    c: &[f64],
+    term: impl Fn(f64, f64, f64) -> [f64; 3],
+) {
+    let n = a.len().min(b.len()).min(c.len());
+    let (ca, ra) = a[..n].as_chunks::<LANES>();
+    let (cb, rb) = b[..n].as_chunks::<LANES>();
+    let (cc, rc) = c[..n].as_chunks::<LANES>();
+    let mut add = |j: usize, x: f64, y: f64, z: f64| {
+        let [t0, t1, t2] = term(x, y, z);
+        l[0][j] += t0;
+        l[1][j] += t1;
+        l[2][j] += t2;
+    };
+    for ((x, y), z) in ca.iter().zip(cb).zip(cc) {
         for j in 0..LANES {
-            num[j] += a[j] * b[j];
-            den[j] += (c[j] - r_mean) * b[j];
-            ts[j] += b[j];
+            add(j, x[j], y[j], z[j]);
         }
     }
-    for (j, ((&a, &b), &c)) in rm.iter().zip(rt).zip(rr).enumerate() {
-        num[j] += a * b;
-        den[j] += (c - r_mean) * b;
-        ts[j] += b;
+    for (j, ((&x, &y), &z)) in ra.iter().zip(rb).zip(rc).enumerate() {
+        add(j, x, y, z);
     }
 }
 
@@ -418,23 +432,7 @@ fn start_sums_lanes(p: &[f64], h: &[f64], u: &[f64], delta0: f64) -> StartSums {
 /// lane i mod 8).
 #[inline(always)]
 fn start_sums_into(l: &mut [[f64; LANES]; 3], p: &[f64], h: &[f64], u: &[f64], delta0: f64) {
-    let n = p.len().min(h.len()).min(u.len());
-    let (cp, rp) = p[..n].as_chunks::<LANES>();
-    let (ch, rh) = h[..n].as_chunks::<LANES>();
-    let (cu, ru) = u[..n].as_chunks::<LANES>();
-    let [num, sum, pu] = l;
-    for ((a, b), c) in cp.iter().zip(ch).zip(cu) {
-        for j in 0..LANES {
-            num[j] += a[j] * (delta0 - b[j]);
-            sum[j] += a[j];
-            pu[j] += a[j] * c[j];
-        }
-    }
-    for (j, ((&a, &b), &c)) in rp.iter().zip(rh).zip(ru).enumerate() {
-        num[j] += a * (delta0 - b);
-        sum[j] += a;
-        pu[j] += a * c;
-    }
+    three_sums_into(l, p, h, u, |a, b, c| [a * (delta0 - b), a, a * c]);
 }
 
 pass!(
