@@ -105,12 +105,21 @@ pub(super) fn fit_inside(b: LatticeBox, region: &LatticeBox) -> LatticeBox {
 /// `None` if none.
 pub(super) fn bounding_box(b: &LatticeBox, pred: impl Fn(usize) -> bool) -> Option<LatticeBox> {
     let (mut imin, mut imax, mut jmin, mut jmax) = (usize::MAX, 0, usize::MAX, 0);
-    for k in (0..b.elements()).filter(|&k| pred(k)) {
-        let (i, j) = (k % b.nx, k / b.nx);
-        imin = imin.min(i);
-        imax = imax.max(i);
+    // Row by row: the first element from the left and from the right for which `pred` holds
+    // (the elements between them are not asked about).
+    for j in 0..b.ny {
+        let row = j * b.nx;
+        let Some(first) = (0..b.nx).find(|&i| pred(row + i)) else {
+            continue;
+        };
+        let last = (first..b.nx)
+            .rev()
+            .find(|&i| pred(row + i))
+            .unwrap_or(first);
+        imin = imin.min(first);
+        imax = imax.max(last);
         jmin = jmin.min(j);
-        jmax = jmax.max(j);
+        jmax = j;
     }
     (imin != usize::MAX).then(|| LatticeBox {
         i0: b.i0 + imin as i64,
@@ -132,5 +141,51 @@ pub(super) fn widened(b: &LatticeBox, m: i64) -> LatticeBox {
         j0: b.j0 - m,
         nx: b.nx + 2 * m as usize,
         ny: b.ny + 2 * m as usize,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The row scan's bounding box equals the bounds of every element's index (the
+    /// brute-force definition) on sparse, dense, single-element and empty patterns.
+    #[test]
+    fn bounding_box_bounds_every_selected_element() {
+        let b = LatticeBox {
+            i0: -7,
+            j0: 3,
+            nx: 13,
+            ny: 9,
+        };
+        for modulus in [1, 2, 5, 17, 61, 200] {
+            let pred = |k: usize| (k * 7919 + 13) % 211 < 211 / modulus;
+            let picked: Vec<usize> = (0..b.elements()).filter(|&k| pred(k)).collect();
+            let expected = (!picked.is_empty()).then(|| {
+                let (is, js) = (
+                    picked.iter().map(|k| k % b.nx),
+                    picked.iter().map(|k| k / b.nx),
+                );
+                let (i_lo, i_hi) = (is.clone().min().unwrap(), is.max().unwrap());
+                let (j_lo, j_hi) = (js.clone().min().unwrap(), js.max().unwrap());
+                LatticeBox {
+                    i0: b.i0 + i_lo as i64,
+                    j0: b.j0 + j_lo as i64,
+                    nx: i_hi - i_lo + 1,
+                    ny: j_hi - j_lo + 1,
+                }
+            });
+            assert_eq!(bounding_box(&b, pred), expected, "1 in {modulus}");
+        }
+        assert_eq!(
+            bounding_box(&b, |k| k == 40),
+            Some(LatticeBox {
+                i0: -6,
+                j0: 6,
+                nx: 1,
+                ny: 1
+            })
+        );
+        assert_eq!(bounding_box(&b, |_| false), None);
     }
 }
