@@ -107,23 +107,95 @@ impl InfluenceTable {
     pub fn displacement_at_m(&self, di0: i64, dj0: i64, nx: usize, p_pa: &[f64]) -> f64 {
         let mut u = 0.0;
         for (j, row_p) in p_pa.chunks_exact(nx).enumerate() {
-            let c = self.row((dj0 - j as i64).unsigned_abs() as usize);
-            u += if di0 < 0 {
-                // Every column to the right of the point: K(i - di0), increasing offsets.
-                let s = di0.unsigned_abs() as usize;
-                dot(&c[s..s + nx], row_p)
-            } else if di0 as usize >= nx {
-                // Every column to the left: K(di0 - i), decreasing offsets.
-                let d = di0 as usize;
-                dot_rev(&c[d + 1 - nx..=d], row_p)
-            } else {
-                let d = di0 as usize;
-                dot_rev(&c[..=d], &row_p[..=d]) + dot(&c[1..nx - d], &row_p[d + 1..])
-            };
+            u += self.row_sum(di0, dj0 - j as i64, row_p);
         }
         u
     }
+
+    /// Whether a partial sum of [`InfluenceTable::displacement_at_m`]'s rows for `patch`,
+    /// lowered by [`PARTIAL_SUM_MARGIN`], satisfies `enough` (a test that holds for every
+    /// value above the one it first holds for, such as u >= u_min): the rows are summed
+    /// nearest to the point first, and `enough` is asked after each. Every value asked about
+    /// is at most the value `displacement_at_m(di0, dj0, patch.nx, patch.p_pa)` returns, so
+    /// `true` proves that `enough` holds for it, without summing the far rows. Proof: every
+    /// term K p is >= 0 (p >= 0 by [`NonNegativePatch`]; Love's coefficients are integrals
+    /// of 1/r > 0), and a sum of n >= 1 nonnegative rounded products, in any order, is its
+    /// exact value times (1 + theta) with |theta| <= gamma_n = n u / (1 - n u), u = 2^-53
+    /// (Higham, Accuracy and Stability of Numerical Algorithms, 2002, lemma 3.1 and section
+    /// 3.1; gamma_n < 4.8e-7 for the fewer than 2^32 terms of a patch); the exact partial sum
+    /// is at most the exact full one, and (1 + gamma_n)(1 - 1e-6)(1 + u) < 1 - gamma_n (the
+    /// last factor the lowering's own rounding). `false` when no partial sum satisfied
+    /// `enough`.
+    pub fn partial_displacement_satisfies(
+        &self,
+        di0: i64,
+        dj0: i64,
+        patch: &NonNegativePatch,
+        enough: impl Fn(f64) -> bool,
+    ) -> bool {
+        let (nx, p_pa) = (patch.nx, patch.p_pa);
+        let ny = p_pa.len() / nx;
+        let near = dj0.clamp(0, ny as i64 - 1) as usize;
+        let row = |j: usize| &p_pa[j * nx..(j + 1) * nx];
+        let mut u = self.row_sum(di0, dj0 - near as i64, row(near));
+        if enough(u * (1.0 - PARTIAL_SUM_MARGIN)) {
+            return true;
+        }
+        for d in 1..ny {
+            for j in [near.checked_sub(d), Some(near + d).filter(|&j| j < ny)]
+                .into_iter()
+                .flatten()
+            {
+                u += self.row_sum(di0, dj0 - j as i64, row(j));
+                if enough(u * (1.0 - PARTIAL_SUM_MARGIN)) {
+                    return true;
+                }
+            }
+        }
+        false
+    }
+
+    /// sum_i K(di0 - i, dj) p_i over one row of pressures `row_p` at row offset dj.
+    fn row_sum(&self, di0: i64, dj: i64, row_p: &[f64]) -> f64 {
+        let nx = row_p.len();
+        let c = self.row(dj.unsigned_abs() as usize);
+        if di0 < 0 {
+            // Every column to the right of the point: K(i - di0), increasing offsets.
+            let s = di0.unsigned_abs() as usize;
+            dot(&c[s..s + nx], row_p)
+        } else if di0 as usize >= nx {
+            // Every column to the left: K(di0 - i), decreasing offsets.
+            let d = di0 as usize;
+            dot_rev(&c[d + 1 - nx..=d], row_p)
+        } else {
+            let d = di0 as usize;
+            dot_rev(&c[..=d], &row_p[..=d]) + dot(&c[1..nx - d], &row_p[d + 1..])
+        }
+    }
 }
+
+/// A patch of element pressures (Pa, row-major, rows of `nx`) checked to be >= 0, nonempty
+/// and of fewer than 2^32 elements: the condition of
+/// [`InfluenceTable::partial_displacement_satisfies`]'s bound.
+#[derive(Debug, Clone, Copy)]
+pub struct NonNegativePatch<'a> {
+    nx: usize,
+    p_pa: &'a [f64],
+}
+
+impl<'a> NonNegativePatch<'a> {
+    /// The patch `p_pa` with rows of `nx`; `None` unless it has whole rows (at least one),
+    /// fewer than 2^32 elements and no negative or NaN pressure.
+    pub fn new(nx: usize, p_pa: &'a [f64]) -> Option<Self> {
+        let whole = nx > 0 && !p_pa.is_empty() && p_pa.len().is_multiple_of(nx);
+        (whole && (p_pa.len() as u64) < 1 << 32 && p_pa.iter().all(|&p| p >= 0.0))
+            .then_some(Self { nx, p_pa })
+    }
+}
+
+/// The relative amount by which [`InfluenceTable::partial_displacement_satisfies`] lowers its
+/// partial sums: above twice the rounding bound gamma_n of any sum of fewer than 2^32 terms.
+pub const PARTIAL_SUM_MARGIN: f64 = 1e-6;
 
 /// sum_i c_i p_i over equal-length slices, in four interleaved partial sums (vectorised).
 fn dot(c: &[f64], p: &[f64]) -> f64 {
@@ -183,6 +255,57 @@ mod tests {
         let left = table.displacement_at_m(-3, 1, nx, &uniform);
         let right = table.displacement_at_m(nx as i64 + 2, 1, nx, &uniform);
         assert!((left - right).abs() <= 1e-14 * left, "{left} vs {right}");
+    }
+
+    /// The partial row sums never exceed the full direct sum (the bound the gap check's skip
+    /// relies on): for points around and inside a patch of nonnegative pressures (with zero
+    /// rows and columns, as a loaded box has), a test u >= the full sum itself is never
+    /// satisfied by a partial sum, a test u >= 0.999 of it always is (the rows carry every
+    /// term); the values asked about grow row by row, one per row, the last within twice the
+    /// margin below the full sum. A negative pressure or a partial row gives no patch.
+    #[test]
+    fn partial_sums_are_lower_bounds_of_the_direct_sum() {
+        let table = InfluenceTable::new(40, 30, 0.5e-3, 0.4e-3, 1.15e11);
+        let (nx, ny) = (11, 8);
+        let p: Vec<f64> = (0..nx * ny)
+            .map(|k| {
+                let (i, j) = (k % nx, k / nx);
+                if i == 0 || j == ny - 1 || (k * 31) % 7 == 0 {
+                    0.0
+                } else {
+                    1e8 * (1 + (k * 13) % 9) as f64
+                }
+            })
+            .collect();
+        let patch = NonNegativePatch::new(nx, &p).expect("nonnegative");
+        let points = [
+            (-4, 1),
+            (15, 0),
+            (2, -3),
+            (3, 4),
+            (0, 12),
+            (-1, -2),
+            (20, 25),
+        ];
+        for (di0, dj0) in points {
+            let u = table.displacement_at_m(di0, dj0, nx, &p);
+            assert!(u > 0.0);
+            let asked = std::cell::RefCell::new(Vec::new());
+            let never = |v: f64| {
+                asked.borrow_mut().push(v);
+                v >= u
+            };
+            assert!(!table.partial_displacement_satisfies(di0, dj0, &patch, never));
+            let asked = asked.into_inner();
+            assert_eq!(asked.len(), ny, "({di0}, {dj0}): one question per row");
+            assert!(asked.windows(2).all(|w| w[0] <= w[1]) && asked[ny - 1] < u);
+            assert!(asked[ny - 1] >= u * (1.0 - 2.0 * PARTIAL_SUM_MARGIN));
+            assert!(table.partial_displacement_satisfies(di0, dj0, &patch, |v| v >= 0.999 * u));
+        }
+        let mut negative = p.clone();
+        negative[5] = -1.0;
+        assert!(NonNegativePatch::new(nx, &negative).is_none());
+        assert!(NonNegativePatch::new(nx, &p[..nx * ny - 1]).is_none());
     }
 
     /// Composite Gauss–Legendre rule (5 points per panel) on [lo, hi].

@@ -55,6 +55,7 @@ mod warm;
 
 use super::active_set::solve_active_set;
 use super::cg_fft::{CgWorkspace, GridOutcome, IterativeSettings, solve_cg, solve_masked};
+use super::influence::NonNegativePatch;
 use super::{
     ContactError, ContactSolution, Load, Material, PressureField, ProfileDifference,
     contact_modulus_pa,
@@ -715,7 +716,10 @@ impl NonHertzSolver {
     /// box whose gap h + A p - delta is below -tolerance x (delta - min h), with the box
     /// itself; `None` when there are none. Love's coefficients are positive, so A p > 0 and
     /// only elements with h - delta below that limit can qualify: A p is summed directly at
-    /// those (a few dozen on the default run, against one FFT product on the whole region).
+    /// those (a few dozen on the default run, against one FFT product on the whole region),
+    /// the rows nearest the element first, stopping once the partial sum (a proven lower
+    /// bound of the full one) closes the gap; only an element at or near a violation needs
+    /// the full sum, whose result decides as before.
     fn outside_violations(
         &mut self,
         region: &LatticeBox,
@@ -743,6 +747,7 @@ impl NonHertzSolver {
             }
         }
         let block = &self.loaded_block;
+        let patch = loaded.and_then(|l| NonNegativePatch::new(l.nx, block));
         let table = self.operators.full_table(region.nx, region.ny);
         let (mut lo, mut hi) = ((state.pca.i0, state.pca.j0), (state.pca.i0, state.pca.j0));
         hi.0 += state.pca.nx as i64 - 1;
@@ -754,9 +759,22 @@ impl NonHertzSolver {
                 if h - delta >= limit || contains_point(&state.pca, li, lj) {
                     continue;
                 }
-                let u = loaded.map_or(0.0, |l| {
-                    table.displacement_at_m(li - l.i0, lj - l.j0, l.nx, block)
-                });
+                // A partial sum of A p's nonnegative terms that already closes the gap
+                // proves the full sum does (InfluenceTable::partial_displacement_satisfies):
+                // the far rows are summed only for an element near a violation.
+                let closed = |u: f64| h + u - delta >= limit;
+                let u = match &loaded {
+                    Some(l) => {
+                        let (di, dj) = (li - l.i0, lj - l.j0);
+                        if patch.is_some_and(|patch| {
+                            table.partial_displacement_satisfies(di, dj, &patch, closed)
+                        }) {
+                            continue;
+                        }
+                        table.displacement_at_m(di, dj, l.nx, block)
+                    }
+                    None => 0.0,
+                };
                 if h + u - delta < limit {
                     found = true;
                     lo = (lo.0.min(li - MARGIN), lo.1.min(lj - MARGIN));
