@@ -83,16 +83,26 @@ pub(crate) fn assemble_row(
             );
             s0 += wq * acc.h0;
             let nsh = shape(xi);
-            for n in 0..harmonics {
+            // Harmonic n's stretch of each row array (the entries and the order of the
+            // updates as with the flat indices n nn + node, n nv + 3 e + a).
+            let a_rows = row
+                .a_re
+                .chunks_exact_mut(nn)
+                .zip(row.a_im.chunks_exact_mut(nn));
+            let b_rows = row
+                .b_re
+                .chunks_exact_mut(nv)
+                .zip(row.b_im.chunks_exact_mut(nv));
+            for (n, ((ar, ai), (br, bi))) in a_rows.zip(b_rows).enumerate() {
                 let (hr, hi) = (acc.h_re[n] * wq, acc.h_im[n] * wq);
                 let (gr, gi) = (acc.g_re[n] * wq, acc.g_im[n] * wq);
+                let (br, bi) = (&mut br[3 * e..3 * e + 3], &mut bi[3 * e..3 * e + 3]);
                 for (a, &na) in nsh.iter().enumerate() {
-                    let ia = n * nn + el.nodes[a];
-                    row.a_re[ia] -= na * hr;
-                    row.a_im[ia] -= na * hi;
-                    let ib = n * nv + 3 * e + a;
-                    row.b_re[ib] += na * gr;
-                    row.b_im[ib] += na * gi;
+                    let j = el.nodes[a];
+                    ar[j] -= na * hr;
+                    ai[j] -= na * hi;
+                    br[a] += na * gr;
+                    bi[a] += na * gi;
                 }
             }
         }

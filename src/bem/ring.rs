@@ -49,6 +49,7 @@
 
 use std::collections::HashMap;
 use std::f64::consts::PI;
+use std::hash::BuildHasherDefault;
 
 use super::quadrature::{gauss_legendre_cached, rules};
 
@@ -89,6 +90,34 @@ impl ThetaRule {
     }
 }
 
+/// The hasher of the rule cache: its keys are a few small integers, for which a
+/// multiply–rotate mix (FxHash's) is enough and much cheaper than the default SipHash.
+#[derive(Default)]
+struct RuleHasher(u64);
+
+impl std::hash::Hasher for RuleHasher {
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.write_u64(u64::from(b));
+        }
+    }
+    fn write_u64(&mut self, x: u64) {
+        self.0 = (self.0.rotate_left(5) ^ x).wrapping_mul(0x517c_c1b7_2722_0a95);
+    }
+    fn write_u32(&mut self, x: u32) {
+        self.write_u64(u64::from(x));
+    }
+    fn write_usize(&mut self, x: usize) {
+        self.write_u64(x as u64);
+    }
+    fn write_isize(&mut self, x: isize) {
+        self.write_u64(x as u64);
+    }
+    fn finish(&self) -> u64 {
+        self.0
+    }
+}
+
 /// Which rule a pair takes.
 #[derive(Clone, Copy, PartialEq, Eq, Hash)]
 enum RuleKey {
@@ -119,7 +148,7 @@ pub(crate) struct RingAcc {
     /// The static double layer's values at the samples (weights included).
     fh0: Vec<f64>,
     /// The rules built so far (lookup only: the order of insertion does not matter).
-    rules: HashMap<RuleKey, ThetaRule>,
+    rules: HashMap<RuleKey, ThetaRule, BuildHasherDefault<RuleHasher>>,
     /// Whether the CPU has AVX2 (detected once, here, not at every pair).
     #[cfg(target_arch = "x86_64")]
     avx2: bool,
@@ -139,7 +168,7 @@ impl RingAcc {
             fh_re: Vec::new(),
             fh_im: Vec::new(),
             fh0: Vec::new(),
-            rules: HashMap::new(),
+            rules: HashMap::default(),
             #[cfg(target_arch = "x86_64")]
             avx2: std::is_x86_feature_detected!("avx2"),
         }
@@ -182,9 +211,94 @@ fn rule_points(key: RuleKey) -> Vec<(f64, f64)> {
 /// Largest outer Gauss rule the graded rule may use (beyond it the trapezoid is taken).
 const MAX_OUTER_POINTS: usize = super::quadrature::MAX_CACHED_ORDER;
 
+/// The trapezoid's interval count on [0, pi] for peak width `beta` and bandwidth `bandwidth`
+/// (see the module docs): ceil((B + 2 B^{1/3} + 6 + 18 / min(a, 18)) / 2), a = 2 asinh(beta/2),
+/// at least 4.
+///
+/// Evaluated cheaply first ([`cbrt_fast`], asinh t = ln(t + sqrt(t^2 + 1)), both within
+/// ~1e-13 relative of the library functions for B >= 1 and beta >= 0.01, so the argument of
+/// the ceiling within ~1e-10): that count is the library expression's unless an integer lies
+/// within [`CEIL_MARGIN`] of the argument, where the library expression decides.
+fn trapezoid_intervals(beta: f64, bandwidth: f64) -> usize {
+    if bandwidth >= 1.0 && bandwidth.is_finite() && beta >= 0.01 {
+        let t = 0.5 * beta;
+        let a = 2.0 * (t + (t * t + 1.0).sqrt()).ln();
+        let x = 0.5 * (bandwidth + 2.0 * cbrt_fast(bandwidth) + 6.0 + 18.0 / a.min(18.0));
+        if let Some(c) = certain_ceil(x) {
+            return (c as usize).max(4);
+        }
+    }
+    trapezoid_intervals_exact(beta, bandwidth)
+}
+
+/// [`trapezoid_intervals`] with the library's asinh and cbrt.
+fn trapezoid_intervals_exact(beta: f64, bandwidth: f64) -> usize {
+    let a = 2.0 * (0.5 * beta).asinh();
+    ((0.5 * (bandwidth + 2.0 * bandwidth.cbrt() + 6.0 + 18.0 / a.min(18.0))).ceil() as usize).max(4)
+}
+
+/// How near an integer the cheap evaluation of a rule's count may come before the library
+/// expression is evaluated instead: far above the cheap evaluation's error (~1e-10).
+const CEIL_MARGIN: f64 = 1e-7;
+
+/// ceil(x) when no integer lies within [`CEIL_MARGIN`] of x (so that an error below the
+/// margin cannot change it), else None.
+#[inline]
+fn certain_ceil(x: f64) -> Option<f64> {
+    let (lo, hi) = ((x - CEIL_MARGIN).ceil(), (x + CEIL_MARGIN).ceil());
+    (lo == hi).then_some(lo)
+}
+
+/// x^{1/3} for finite x >= 1 within a few ulps: a first guess from the exponent divided by
+/// three (the bits of x / 3 plus the bits of 1's cube root guess, ~3 % off), then three
+/// Halley steps y <- y (y^3 + 2x) / (2 y^3 + x), each cubing the relative error. Compared
+/// with the library's cbrt to 1e-15 in a unit test.
+#[inline]
+fn cbrt_fast(x: f64) -> f64 {
+    let mut y = f64::from_bits(x.to_bits() / 3 + 0x2a9f_7893_782d_a1ce);
+    for _ in 0..3 {
+        let y3 = y * y * y;
+        y *= (y3 + 2.0 * x) / (2.0 * y3 + x);
+    }
+    y
+}
+
 /// The graded rule for peak width `beta` < 1 and bandwidth `bandwidth`, and its sample
-/// count (see the module docs).
+/// count (see the module docs). The integers are those of [`graded_rule_exact`]: the panel
+/// count from the exponent of theta_s / beta (ceil(log2 v) = E + 1 for v = m 2^E with
+/// m > 1 + 1e-9) and the outer order with [`cbrt_fast`] when no integer lies within
+/// [`CEIL_MARGIN`]; otherwise the library expressions.
 fn graded_rule(beta: f64, bandwidth: f64) -> Option<(RuleKey, usize)> {
+    let cap = 4.0 / (bandwidth + 1.0);
+    let mut level = 0u32;
+    while 0.5f64.powi(level as i32) > 2.0 * cap {
+        level += 1;
+    }
+    let theta_s = 0.5f64.powi(level as i32);
+    let v = theta_s / beta.max(1e-300);
+    let bits = v.to_bits();
+    let exponent = ((bits >> 52) & 0x7ff) as i64 - 1023;
+    let mantissa = bits & ((1u64 << 52) - 1);
+    // m - 1 = mantissa / 2^52 > 1e-9, v normal and >= 2 (so the panel count E + 1 >= 2).
+    if !(mantissa > 4_503_600 && (1..1000).contains(&exponent)) {
+        return graded_rule_exact(beta, bandwidth);
+    }
+    let panels = (exponent + 1) as u32;
+    let x0 = (PI + theta_s) / (PI - theta_s);
+    let rho = x0 + (x0 * x0 - 1.0).sqrt();
+    let bh = bandwidth * 0.5 * (PI - theta_s);
+    if !(bh >= 1.0 && bh.is_finite()) {
+        return graded_rule_exact(beta, bandwidth);
+    }
+    let degree = bh + 2.0 * cbrt_fast(bh) + 6.0 + 23.0 / rho.ln();
+    let Some(half) = certain_ceil(0.5 * (degree + 1.0)) else {
+        return graded_rule_exact(beta, bandwidth);
+    };
+    graded_key(level, panels, half as usize)
+}
+
+/// [`graded_rule`] with the library's log2 and cbrt.
+fn graded_rule_exact(beta: f64, bandwidth: f64) -> Option<(RuleKey, usize)> {
     let cap = 4.0 / (bandwidth + 1.0);
     let mut level = 0u32;
     while 0.5f64.powi(level as i32) > 2.0 * cap {
@@ -196,8 +310,14 @@ fn graded_rule(beta: f64, bandwidth: f64) -> Option<(RuleKey, usize)> {
     let rho = x0 + (x0 * x0 - 1.0).sqrt();
     let bh = bandwidth * 0.5 * (PI - theta_s);
     let degree = bh + 2.0 * bh.cbrt() + 6.0 + 23.0 / rho.ln();
-    // Rounded up to a multiple of 4: fewer distinct rules.
-    let outer = ((0.5 * (degree + 1.0)).ceil() as usize).div_ceil(4) * 4;
+    graded_key(level, panels, (0.5 * (degree + 1.0)).ceil() as usize)
+}
+
+/// The graded rule's key and sample count from theta_s's exponent, the panel count and the
+/// outer rule's minimal order `half` (rounded up to a multiple of 4: fewer distinct rules);
+/// None past the largest outer rule or 200 panels.
+fn graded_key(level: u32, panels: u32, half: usize) -> Option<(RuleKey, usize)> {
+    let outer = half.div_ceil(4) * 4;
     (outer <= MAX_OUTER_POINTS && panels < 200).then(|| {
         (
             RuleKey::Graded {
@@ -263,10 +383,7 @@ fn ring_kernels_with<const AVX2: bool>(pair: Pair, k: f64, acc: &mut RingAcc) {
     };
     // Cost of the trapezoidal rule (samples on [0, pi]) and of the graded rule; the cheaper
     // is used.
-    let a = 2.0 * (0.5 * beta).asinh();
-    let trapezoid_half = ((0.5 * (bandwidth + 2.0 * bandwidth.cbrt() + 6.0 + 18.0 / a.min(18.0)))
-        .ceil() as usize)
-        .max(4);
+    let trapezoid_half = trapezoid_intervals(beta, bandwidth);
     let key = match (beta < 1.0).then(|| graded_rule(beta, bandwidth)).flatten() {
         Some((key, cost)) if cost < trapezoid_half + 1 => key,
         _ => RuleKey::Trapezoid(trapezoid_half),
@@ -497,7 +614,7 @@ fn project_two_avx2(f: [&[f64]; 4], c: &[f64], e: &[f64]) -> [[f64; 4]; 2] {
     use std::arch::x86_64::{__m256d, _mm256_add_pd, _mm256_loadu_pd, _mm256_mul_pd};
     use std::arch::x86_64::{_mm256_setzero_pd, _mm256_storeu_pd};
     let m = c.len();
-    let f = f.map(|x| &x[..m]);
+    let f = [&f[0][..m], &f[1][..m], &f[2][..m], &f[3][..m]];
     let e = &e[..m];
     let blocks = m / LANES;
     // The values i0..i0 + LANES of `x` (at least m long), i0 + LANES <= blocks LANES <= m.
@@ -523,7 +640,10 @@ fn project_two_avx2(f: [&[f64]; 4], c: &[f64], e: &[f64]) -> [[f64; 4]; 2] {
         unsafe { _mm256_storeu_pd(a.as_mut_ptr(), v) };
         lane_sum(a)
     };
-    let mut out = [s.map(lanes), t.map(lanes)];
+    let mut out = [
+        [lanes(s[0]), lanes(s[1]), lanes(s[2]), lanes(s[3])],
+        [lanes(t[0]), lanes(t[1]), lanes(t[2]), lanes(t[3])],
+    ];
     for i in blocks * LANES..m {
         for q in 0..4 {
             out[0][q] += f[q][i] * c[i];
@@ -635,6 +755,58 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn cheap_rule_counts_are_the_library_expressions() {
+        // The cheap evaluation of the rule choice gives the same integers as the library
+        // functions for peak widths from 1e-7 to 1e4 (and the on-axis infinity) and
+        // bandwidths from 0 to 2000, a fixed pseudo-random sequence plus every power of two
+        // of theta_s / beta (the panel count's boundaries).
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut cases = Vec::new();
+        for _ in 0..200_000 {
+            let beta = 10f64.powf(-7.0 + 11.0 * next());
+            let bandwidth = if next() < 0.1 { 15.0 } else { 2000.0 * next() };
+            cases.push((beta, bandwidth));
+        }
+        for level in 0..12 {
+            for p in 0..40 {
+                let beta = 0.5f64.powi(level + p);
+                for bandwidth in [0.0, 3.0, 15.0, 15.0 + 60.0 * 0.3, 400.0] {
+                    cases.push((beta, bandwidth));
+                    cases.push((beta * (1.0 + 1e-12), bandwidth));
+                    cases.push((beta * (1.0 - 1e-12), bandwidth));
+                }
+            }
+        }
+        cases.push((f64::INFINITY, 15.0));
+        cases.push((0.0, 15.0));
+        for (beta, bandwidth) in cases {
+            assert_eq!(
+                trapezoid_intervals(beta, bandwidth),
+                trapezoid_intervals_exact(beta, bandwidth),
+                "trapezoid beta={beta:e} B={bandwidth}"
+            );
+            if beta < 1.0 {
+                assert!(
+                    graded_rule(beta, bandwidth) == graded_rule_exact(beta, bandwidth),
+                    "graded beta={beta:e} B={bandwidth}"
+                );
+            }
+        }
+        let mut worst: f64 = 0.0;
+        for i in 0..100_000 {
+            let x = 1.0 + i as f64 * 0.037 + (i as f64).powi(2) * 1e-3;
+            worst = worst.max((cbrt_fast(x) / x.cbrt() - 1.0).abs());
+        }
+        assert!(worst < 1e-15, "cbrt {worst:e}");
     }
 
     #[test]
