@@ -215,14 +215,20 @@ const MAX_OUTER_POINTS: usize = super::quadrature::MAX_CACHED_ORDER;
 /// (see the module docs): ceil((B + 2 B^{1/3} + 6 + 18 / min(a, 18)) / 2), a = 2 asinh(beta/2),
 /// at least 4.
 ///
-/// Evaluated cheaply first ([`cbrt_fast`], asinh t = ln(t + sqrt(t^2 + 1)), both within
-/// ~1e-13 relative of the library functions for B >= 1 and beta >= 0.01, so the argument of
-/// the ceiling within ~1e-10): that count is the library expression's unless an integer lies
-/// within [`CEIL_MARGIN`] of the argument, where the library expression decides.
+/// Evaluated cheaply first ([`cbrt_fast`]; asinh t = ln(t + sqrt(t^2 + 1)) for t > 1/2,
+/// log1p(t + t^2 / (1 + sqrt(1 + t^2))) below, without the library asinh's hypot; within a
+/// few ulps for B >= 1 and beta >= 1e-4, so the argument of the ceiling within ~1e-10):
+/// that count is the library expression's unless an integer lies within [`CEIL_MARGIN`] of
+/// the argument, where the library expression decides.
 fn trapezoid_intervals(beta: f64, bandwidth: f64) -> usize {
-    if bandwidth >= 1.0 && bandwidth.is_finite() && beta >= 0.01 {
+    if bandwidth >= 1.0 && bandwidth.is_finite() && beta >= 1e-4 {
         let t = 0.5 * beta;
-        let a = 2.0 * (t + (t * t + 1.0).sqrt()).ln();
+        let asinh = if t > 0.5 {
+            (t + (t * t + 1.0).sqrt()).ln()
+        } else {
+            (t + t * t / (1.0 + (1.0 + t * t).sqrt())).ln_1p()
+        };
+        let a = 2.0 * asinh;
         let x = 0.5 * (bandwidth + 2.0 * cbrt_fast(bandwidth) + 6.0 + 18.0 / a.min(18.0));
         if let Some(c) = certain_ceil(x) {
             return (c as usize).max(4);
@@ -265,8 +271,8 @@ fn cbrt_fast(x: f64) -> f64 {
 
 /// The graded rule for peak width `beta` < 1 and bandwidth `bandwidth`, and its sample
 /// count (see the module docs). The integers are those of [`graded_rule_exact`]: the panel
-/// count from the exponent of theta_s / beta (ceil(log2 v) = E + 1 for v = m 2^E with
-/// m > 1 + 1e-9) and the outer order with [`cbrt_fast`] when no integer lies within
+/// count from the exponent of v = theta_s / beta (1 for v < 2, ceil(log2 v) = E + 1 for
+/// v = m 2^E with m > 1 + 1e-9) and the outer order with [`cbrt_fast`] when no integer lies within
 /// [`CEIL_MARGIN`]; otherwise the library expressions.
 fn graded_rule(beta: f64, bandwidth: f64) -> Option<(RuleKey, usize)> {
     let cap = 4.0 / (bandwidth + 1.0);
@@ -279,11 +285,15 @@ fn graded_rule(beta: f64, bandwidth: f64) -> Option<(RuleKey, usize)> {
     let bits = v.to_bits();
     let exponent = ((bits >> 52) & 0x7ff) as i64 - 1023;
     let mantissa = bits & ((1u64 << 52) - 1);
-    // m - 1 = mantissa / 2^52 > 1e-9, v normal and >= 2 (so the panel count E + 1 >= 2).
-    if !(mantissa > 4_503_600 && (1..1000).contains(&exponent)) {
+    // v < 2: log2 v < 1, so the count is 1 (ceil <= 1, at least 1); v = m 2^E, E >= 1,
+    // m − 1 = mantissa / 2^52 > 1e-9: E < log2 v < E + 1, so E + 1.
+    let panels = if exponent <= 0 {
+        1
+    } else if mantissa > 4_503_600 && exponent < 1000 {
+        (exponent + 1) as u32
+    } else {
         return graded_rule_exact(beta, bandwidth);
-    }
-    let panels = (exponent + 1) as u32;
+    };
     let x0 = (PI + theta_s) / (PI - theta_s);
     let rho = x0 + (x0 * x0 - 1.0).sqrt();
     let bh = bandwidth * 0.5 * (PI - theta_s);
@@ -383,10 +393,17 @@ fn ring_kernels_with<const AVX2: bool>(pair: Pair, k: f64, acc: &mut RingAcc) {
     };
     // Cost of the trapezoidal rule (samples on [0, pi]) and of the graded rule; the cheaper
     // is used.
-    let trapezoid_half = trapezoid_intervals(beta, bandwidth);
     let key = match (beta < 1.0).then(|| graded_rule(beta, bandwidth)).flatten() {
-        Some((key, cost)) if cost < trapezoid_half + 1 => key,
-        _ => RuleKey::Trapezoid(trapezoid_half),
+        // Below beta = 1e-4 the trapezoid needs over 9e4 intervals (18 / a >= 18 / beta, as
+        // asinh t <= t), more than any graded rule's samples (at most 8 * 201 + 1024).
+        Some((key, _)) if beta < 1e-4 => key,
+        graded => {
+            let trapezoid_half = trapezoid_intervals(beta, bandwidth);
+            match graded {
+                Some((key, cost)) if cost < trapezoid_half + 1 => key,
+                _ => RuleKey::Trapezoid(trapezoid_half),
+            }
+        }
     };
     let rule = acc
         .rules
@@ -795,10 +812,16 @@ mod tests {
                 "trapezoid beta={beta:e} B={bandwidth}"
             );
             if beta < 1.0 {
+                let graded = graded_rule(beta, bandwidth);
                 assert!(
-                    graded_rule(beta, bandwidth) == graded_rule_exact(beta, bandwidth),
+                    graded == graded_rule_exact(beta, bandwidth),
                     "graded beta={beta:e} B={bandwidth}"
                 );
+                // Below 1e-4 the graded rule is taken without the trapezoid's count: it is
+                // the cheaper.
+                if let (Some((_, cost)), true) = (graded, beta < 1e-4) {
+                    assert!(cost < trapezoid_intervals_exact(beta, bandwidth) + 1);
+                }
             }
         }
         let mut worst: f64 = 0.0;
