@@ -46,6 +46,8 @@ pub(crate) struct Element {
     pub nodes: [usize; 3],
     pub points: [[f64; 2]; 3],
     pub samples: [VelocitySample; 3],
+    /// Chord length (node 0 to 1 to 2), m, computed once (every row's element rule needs it).
+    chord_m: f64,
 }
 
 /// A point of an element: position, outward unit normal and |dy/dxi|.
@@ -79,7 +81,7 @@ impl Element {
 
     /// Chord length (node 0 to 1 to 2), m.
     pub fn length(&self) -> f64 {
-        dist(self.points[0], self.points[1]) + dist(self.points[1], self.points[2])
+        self.chord_m
     }
 }
 
@@ -192,6 +194,7 @@ impl Mesh {
                     t: 0.0,
                     normal: [0.0; 2],
                 }; 3],
+                chord_m: dist(points[0], points[1]) + dist(points[1], points[2]),
             };
             for a in 0..3 {
                 let (segment, t) = samples[2 * e + a];
