@@ -162,7 +162,10 @@ impl Unrolled {
             let last_f = last as f64;
             for ((i, f), &t) in out {
                 let u = (t * self.rate_hz - self.first_index).max(0.0);
-                let k = u.min(last_f) as i32;
+                // SAFETY: 0 <= u.min(last_f) <= last_f <= i32::MAX and it is not NaN (`max`
+                // and `min` return the other operand of a NaN), so the truncation is in
+                // range: the same integer as `as i32`, without its saturation branches.
+                let k: i32 = unsafe { u.min(last_f).to_int_unchecked() };
                 *i = k as usize;
                 *f = (u - f64::from(k)).min(1.0);
             }
@@ -177,6 +180,69 @@ impl Unrolled {
     #[inline(always)]
     fn value(&self, i: usize, f: f64) -> f64 {
         self.values[i] * (1.0 - f) + self.values[i + 1] * f
+    }
+
+    /// `acc[j] += p e(t_j) g_j` for the positions (`index`, `fraction`) of
+    /// [`Unrolled::positions`]: the term p [(1 - f) e_i + f e_{i+1}] g in that order.
+    #[inline(always)]
+    fn accumulate(&self, p: f64, gain: &[f64], index: &[usize], fraction: &[f64], acc: &mut [f64]) {
+        acc.iter_mut()
+            .zip(gain)
+            .zip(index.iter().zip(fraction))
+            .for_each(|((a, g), (&i, &f))| *a += p * self.value(i, f) * g);
+    }
+
+    /// [`Unrolled::accumulate`] four times at once on AVX2 registers, the two samples of
+    /// each term gathered: every lane does the same IEEE operations in the same order as
+    /// the scalar form (no fused multiply-add), so the sums are the same bits.
+    ///
+    /// # Safety
+    /// The CPU must support AVX2, and every `index` must come from [`Unrolled::positions`]
+    /// of this envelope (then `index + 1 < values.len()`).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    unsafe fn accumulate_avx2(
+        &self,
+        p: f64,
+        gain: &[f64],
+        index: &[usize],
+        fraction: &[f64],
+        acc: &mut [f64],
+    ) {
+        use std::arch::x86_64::{
+            __m256i, _mm256_add_pd, _mm256_i64gather_pd, _mm256_loadu_pd, _mm256_loadu_si256,
+            _mm256_mul_pd, _mm256_set1_pd, _mm256_storeu_pd, _mm256_sub_pd,
+        };
+        const LANES: usize = 4;
+        let n = acc.len();
+        let (gain, index, fraction) = (&gain[..n], &index[..n], &fraction[..n]);
+        debug_assert!(index.iter().all(|&i| i + 1 < self.values.len()));
+        let (pv, one) = (_mm256_set1_pd(p), _mm256_set1_pd(1.0));
+        let e0 = self.values.as_ptr();
+        let blocks = n / LANES;
+        for b in 0..blocks {
+            let j = b * LANES;
+            // SAFETY: j + LANES <= n, the length of the four slices; the gathered values
+            // e_i and e_{i+1} lie in `values` (the caller's contract), and x86-64 usizes are
+            // the gather's 64-bit indices.
+            unsafe {
+                let i = _mm256_loadu_si256(index.as_ptr().add(j).cast::<__m256i>());
+                let f = _mm256_loadu_pd(fraction.as_ptr().add(j));
+                let lo = _mm256_i64gather_pd::<8>(e0, i);
+                let hi = _mm256_i64gather_pd::<8>(e0.add(1), i);
+                let e = _mm256_add_pd(
+                    _mm256_mul_pd(lo, _mm256_sub_pd(one, f)),
+                    _mm256_mul_pd(hi, f),
+                );
+                let term =
+                    _mm256_mul_pd(_mm256_mul_pd(pv, e), _mm256_loadu_pd(gain.as_ptr().add(j)));
+                let a = acc.as_mut_ptr().add(j);
+                _mm256_storeu_pd(a, _mm256_add_pd(_mm256_loadu_pd(a), term));
+            }
+        }
+        let j = blocks * LANES;
+        self.accumulate(p, &gain[j..], &index[j..], &fraction[j..], &mut acc[j..]);
     }
 
     /// Whether `other` has the same sample times (then [`Unrolled::position`] is the same).
@@ -806,18 +872,20 @@ impl<'a> SumOverSources<'a> {
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
     fn block_avx2(&self, times: &[f64]) -> Vec<f64> {
-        self.block_with(times)
+        self.block_with::<true>(times)
     }
 
     /// [`SumOverSources::block`] for the build's baseline instruction set.
     fn block_portable(&self, times: &[f64]) -> Vec<f64> {
-        self.block_with(times)
+        self.block_with::<false>(times)
     }
 
     /// The block's sum: per source (in their order) the geometry once for all emissions,
-    /// where its emission times fall once per envelope layout, then each emission's terms.
+    /// where its emission times fall once per envelope layout, then each emission's terms
+    /// (with `AVX2`, only when compiled for it, the enveloped terms four at a time,
+    /// [`Unrolled::accumulate_avx2`]).
     #[inline(always)]
-    fn block_with(&self, times: &[f64]) -> Vec<f64> {
+    fn block_with<const AVX2: bool>(&self, times: &[f64]) -> Vec<f64> {
         let len = times.len();
         let ne = self.unrolled.len();
         let mut out = vec![0.0; len * ne];
@@ -839,11 +907,17 @@ impl<'a> SumOverSources<'a> {
             for (acc, ((env, layout), p)) in out.chunks_exact_mut(len).zip(cases) {
                 let p = p[k];
                 match (env, layout) {
-                    (Some(env), Some(l)) => acc
-                        .iter_mut()
-                        .zip(&*gain)
-                        .zip(index[*l].iter().zip(&fraction[*l]))
-                        .for_each(|((a, g), (&i, &f))| *a += p * env.value(i, f) * g),
+                    (Some(env), Some(l)) => {
+                        #[cfg(target_arch = "x86_64")]
+                        if AVX2 {
+                            // SAFETY: `block_with::<true>` runs only in `block_avx2` (the
+                            // CPU has AVX2), and `index[l]` holds the positions in the
+                            // layout of `env` (`same_layout`: the same length).
+                            unsafe { env.accumulate_avx2(p, gain, &index[*l], &fraction[*l], acc) };
+                            continue;
+                        }
+                        env.accumulate(p, gain, &index[*l], &fraction[*l], acc);
+                    }
                     _ => acc.iter_mut().zip(&*gain).for_each(|(a, g)| *a += p * g),
                 }
             }
