@@ -159,8 +159,9 @@ pub struct WheelPowerInputs<'a> {
 /// In steps: the inputs checked and the FFT length chosen ([`WheelPowerInputs::check`]), the
 /// fixed-frame coordinates (`fixed_frame_coordinates`), the emission in time
 /// (`emission_a_weighted_w`), the spectra of the coordinates up to the highest band
-/// (`OrderSpectra::new`), then the quadratic forms summed over each band's bins
-/// (`BandPowers::accumulate`).
+/// (`OrderSpectra::new`), then per band and radiation interval the bins' weighted outer
+/// products summed (`IntervalSums::add`) and contracted with the interval's two power
+/// matrices (`IntervalSums::contract`).
 pub fn wheel_band_power(inputs: &WheelPowerInputs<'_>) -> Result<WheelPower, NoiseError> {
     let m = inputs.check()?;
     let WheelPowerInputs {
@@ -196,9 +197,11 @@ pub fn wheel_band_power(inputs: &WheelPowerInputs<'_>) -> Result<WheelPower, Noi
         })
         .collect();
     let scale = 2.0 / (wheel_position_m.len() as f64 * m as f64);
-    let mut w = Vec::new();
+    let mut sums: Vec<IntervalSums> = spectra.iter().map(|s| IntervalSums::new(s.modes)).collect();
     for (b, band) in bands.iter().enumerate() {
         let (k0, k1) = grid.range(band);
+        // The radiation interval (its two power matrices) the sums of `sums` belong to.
+        let mut open: Option<[usize; 2]> = None;
         for kb in k0..=k1 {
             let frac = grid.overlap(band, kb);
             if frac == 0.0 {
@@ -210,17 +213,26 @@ pub fn wheel_band_power(inputs: &WheelPowerInputs<'_>) -> Result<WheelPower, Noi
                 2.0
             };
             let weight = frac * ck * scale;
-            let interp = interpolation(&radiation.frequencies_hz, kb as f64 * grid.df_hz);
-            for ((o, s), axial) in radiation.orders.iter().zip(&spectra).zip(&families) {
-                interpolated_power(o, interp, &mut w);
+            let [(fa, ta), (fb, tb)] =
+                interpolation(&radiation.frequencies_hz, kb as f64 * grid.df_hz);
+            if open != Some([fa, fb]) {
+                if let Some(interval) = open {
+                    contract_all(&mut sums, radiation, interval, &families, &mut powers, b);
+                }
+                open = Some([fa, fb]);
+            }
+            for (sum, s) in sums.iter_mut().zip(&spectra) {
                 for member in s.members.iter().flatten() {
                     let x = &member[kb * s.modes..(kb + 1) * s.modes];
                     if x.iter().all(|z| z.re == 0.0 && z.im == 0.0) {
                         continue;
                     }
-                    powers.accumulate(b, x, &w, axial, weight);
+                    sum.add(x, weight * ta, weight * tb);
                 }
             }
+        }
+        if let Some(interval) = open {
+            contract_all(&mut sums, radiation, interval, &families, &mut powers, b);
         }
     }
     Ok(WheelPower {
@@ -496,16 +508,100 @@ impl OrderSpectra {
     }
 }
 
-/// W_n(f) of `order` interpolated with `interp` ([`interpolation`]) into `w` (row-major).
-fn interpolated_power(order: &OrderRadiation, interp: [(usize, f64); 2], w: &mut Vec<c64>) {
-    let mo = order.modes.len();
-    let [(fa, ta), (fb, tb)] = interp;
-    let (a, b) = (&order.power_w[fa][..mo * mo], &order.power_w[fb][..mo * mo]);
-    w.clear();
-    // The two weighted terms summed from zero, as a complex sum over `interp` would: one
-    // straight loop the compiler vectorises.
-    let zero = c64::new(0.0, 0.0);
-    w.extend(a.iter().zip(b).map(|(&pa, &pb)| zero + pa * ta + pb * tb));
+/// Every order's sums ([`IntervalSums::contract`]) with its power matrices at the radiation
+/// frequencies `interval` = [a, b], into band `b` of `powers`; the sums are then zero.
+fn contract_all(
+    sums: &mut [IntervalSums],
+    radiation: &WheelRadiation,
+    [fa, fb]: [usize; 2],
+    families: &[Vec<bool>],
+    powers: &mut BandPowers,
+    band: usize,
+) {
+    for ((sum, o), axial) in sums.iter_mut().zip(&radiation.orders).zip(families) {
+        sum.contract([&o.power_w[fa], &o.power_w[fb]], axial, powers, band);
+    }
+}
+
+/// The bins' weighted outer products of one order over the bins of one band that share a
+/// radiation interval [f_a, f_b]: with W(f_k) = (1 - t_k) W_a + t_k W_b and the bin weights
+/// w_k (band overlap, one- or two-sided factor and FFT scale),
+///
+/// ```text
+/// sum_k w_k x_k^H W(f_k) x_k = sum_pq [ (W_a)_pq (S_a)_pq + (W_b)_pq (S_b)_pq ],
+/// (S_a)_pq = sum_k w_k (1 - t_k) conj(x_kp) x_kq,   (S_b)_pq = sum_k w_k t_k conj(x_kp) x_kq
+/// ```
+///
+/// (the sum over k moved inside, exact algebra; the round-off differs from the per-bin form).
+/// S is Hermitian, (S)_qp = conj((S)_pq) exactly in floating point, so only p <= q is summed.
+struct IntervalSums {
+    /// Modes of the order.
+    modes: usize,
+    /// S_a and S_b, row-major `modes` x `modes`, entries p <= q used.
+    s: [Vec<c64>; 2],
+}
+
+impl IntervalSums {
+    fn new(modes: usize) -> Self {
+        let zero = vec![c64::new(0.0, 0.0); modes * modes];
+        Self {
+            modes,
+            s: [zero.clone(), zero],
+        }
+    }
+
+    /// Adds the bin's spectra `x` (one member, one value per mode) with the weights
+    /// `ca` = w_k (1 - t_k) to S_a and `cb` = w_k t_k to S_b.
+    fn add(&mut self, x: &[c64], ca: f64, cb: f64) {
+        let mo = self.modes;
+        let [sa, sb] = &mut self.s;
+        for (p, xp) in x.iter().enumerate() {
+            let cp = xp.conj();
+            let row = p * mo + p..(p + 1) * mo;
+            for ((a, b), xq) in sa[row.clone()].iter_mut().zip(&mut sb[row]).zip(&x[p..]) {
+                let z = cp * xq;
+                *a += z * ca;
+                *b += z * cb;
+            }
+        }
+    }
+
+    /// Adds Re sum_pq (W_a)_pq (S_a)_pq + (W_b)_pq (S_b)_pq (`w` = [W_a, W_b], row-major) to
+    /// band `b` of `powers`, each pair's term to the axial or radial family (`axial[p]`), half
+    /// to each between families, and the terms p != q also to the cross-mode power; then
+    /// sets S_a and S_b to zero. A pair p < q takes its two entries at once: with
+    /// (S)_qp = conj((S)_pq), Re(W_pq S_pq + W_qp S_qp) = Re S_pq Re(W_pq + W_qp)
+    /// - Im S_pq Im(W_pq - W_qp).
+    fn contract(&mut self, w: [&[c64]; 2], axial: &[bool], powers: &mut BandPowers, b: usize) {
+        let mo = self.modes;
+        let (mut ax, mut ra, mut cr) = (powers.axial[b], powers.radial[b], powers.cross[b]);
+        for p in 0..mo {
+            for q in p..mo {
+                let mut term = 0.0;
+                for (s, w) in self.s.iter_mut().zip(w) {
+                    let (spq, wpq, wqp) = (s[p * mo + q], w[p * mo + q], w[q * mo + p]);
+                    term += if p == q {
+                        (wpq * spq).re
+                    } else {
+                        spq.re * (wpq.re + wqp.re) - spq.im * (wpq.im - wqp.im)
+                    };
+                    s[p * mo + q] = c64::new(0.0, 0.0);
+                }
+                match (axial[p], axial[q]) {
+                    (true, true) => ax += term,
+                    (false, false) => ra += term,
+                    _ => {
+                        ax += 0.5 * term;
+                        ra += 0.5 * term;
+                    }
+                }
+                if p != q {
+                    cr += term;
+                }
+            }
+        }
+        (powers.axial[b], powers.radial[b], powers.cross[b]) = (ax, ra, cr);
+    }
 }
 
 /// The band powers being summed, W.
@@ -523,32 +619,83 @@ impl BandPowers {
             cross: vec![0.0; bands],
         }
     }
+}
 
-    /// Adds `weight` Re(x_p^* W_pq x_q) for every pair of one order's modes to band `b`:
-    /// to the axial or radial family (`axial[p]`), half to each between families, and the
-    /// terms p != q also to the cross-mode power. The three sums run in local variables (the
-    /// same additions in the same order as into the band's entries, without a store and a
-    /// load per term).
-    fn accumulate(&mut self, b: usize, x: &[c64], w: &[c64], axial: &[bool], weight: f64) {
-        let mo = x.len();
-        let (mut ax, mut ra, mut cr) = (self.axial[b], self.radial[b], self.cross[b]);
-        for (p, (xp, &fa)) in x.iter().zip(axial).enumerate() {
-            let row = &w[p * mo..(p + 1) * mo];
-            for (q, ((xq, &fb), wpq)) in x.iter().zip(axial).zip(row).enumerate() {
-                let term = (xp.conj() * wpq * xq).re * weight;
-                match (fa, fb) {
-                    (true, true) => ax += term,
-                    (false, false) => ra += term,
-                    _ => {
-                        ax += 0.5 * term;
-                        ra += 0.5 * term;
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A deterministic pseudo-random sequence in [-1, 1) (xorshift64*).
+    fn sequence(seed: u64) -> impl FnMut() -> f64 {
+        let mut state = seed;
+        move || {
+            state ^= state >> 12;
+            state ^= state << 25;
+            state ^= state >> 27;
+            let r = state.wrapping_mul(0x2545_f491_4f6c_dd1d);
+            (r >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+        }
+    }
+
+    #[test]
+    fn the_interval_sums_give_the_per_bin_quadratic_forms() {
+        // The direct per-bin form, weight_k Re(x^H ((1 - t_k) W_a + t_k W_b) x) term by term
+        // into the families, against the sums over the bins contracted once. Both are sums
+        // of the same real terms in different orders; each term carries a few roundings (the
+        // products, the interpolation) and a sum of n terms in any order is within
+        // gamma_n = n eps / (1 - n eps) of the sum of the magnitudes, so the two differ by at
+        // most 2 gamma_n times the sum of |w_k| |x_p| |x_q| (|W_a| (1 - t) + |W_b| t), with
+        // n = bins + 2 modes^2 + 16 (the longest chain of roundings of one term and sum).
+        // W is not Hermitian here: the identity does not need it.
+        let mut r = sequence(0x9e37_79b9_7f4a_7c15);
+        let (mo, bins) = (5, 300);
+        let axial = [true, false, false, true, false];
+        let matrix = |r: &mut dyn FnMut() -> f64| -> Vec<c64> {
+            (0..mo * mo).map(|_| c64::new(r(), r())).collect()
+        };
+        let (wa, wb) = (matrix(&mut r), matrix(&mut r));
+        let mut sums = IntervalSums::new(mo);
+        let mut powers = BandPowers::new(2);
+        let (mut direct, mut magnitude) = ([0.0; 3], 0.0);
+        for _ in 0..bins {
+            let t = 0.5 * (r() + 1.0);
+            let weight = 1e-3 * (1.5 + r());
+            let x: Vec<c64> = (0..mo).map(|_| c64::new(r(), r())).collect();
+            sums.add(&x, weight * (1.0 - t), weight * t);
+            for p in 0..mo {
+                for q in 0..mo {
+                    let w = wa[p * mo + q] * (1.0 - t) + wb[p * mo + q] * t;
+                    let term = (x[p].conj() * w * x[q]).re * weight;
+                    match (axial[p], axial[q]) {
+                        (true, true) => direct[0] += term,
+                        (false, false) => direct[1] += term,
+                        _ => {
+                            direct[0] += 0.5 * term;
+                            direct[1] += 0.5 * term;
+                        }
                     }
-                }
-                if p != q {
-                    cr += term;
+                    if p != q {
+                        direct[2] += term;
+                    }
+                    magnitude += weight
+                        * x[p].norm()
+                        * x[q].norm()
+                        * (wa[p * mo + q].norm() * (1.0 - t) + wb[p * mo + q].norm() * t);
                 }
             }
         }
-        (self.axial[b], self.radial[b], self.cross[b]) = (ax, ra, cr);
+        sums.contract([&wa, &wb], &axial, &mut powers, 1);
+        let n = (bins + 2 * mo * mo + 16) as f64;
+        let bound = 2.0 * n * f64::EPSILON / (1.0 - n * f64::EPSILON) * magnitude;
+        let got = [powers.axial[1], powers.radial[1], powers.cross[1]];
+        for (g, d) in got.iter().zip(direct) {
+            assert!((g - d).abs() <= bound, "{g} against {d}, bound {bound:e}");
+            // The forms are of order the magnitude, far above the bound: a wrong term shows.
+            assert!(d.abs() > 1e3 * bound, "{d} against the bound {bound:e}");
+        }
+        assert_eq!(powers.axial[0], 0.0);
+        // The sums are zero after the contraction: a second contraction adds nothing.
+        sums.contract([&wa, &wb], &axial, &mut powers, 1);
+        assert_eq!([powers.axial[1], powers.radial[1], powers.cross[1]], got);
     }
 }
