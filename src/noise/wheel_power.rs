@@ -198,41 +198,43 @@ pub fn wheel_band_power(inputs: &WheelPowerInputs<'_>) -> Result<WheelPower, Noi
         .collect();
     let scale = 2.0 / (wheel_position_m.len() as f64 * m as f64);
     let mut sums: Vec<IntervalSums> = spectra.iter().map(|s| IntervalSums::new(s.modes)).collect();
+    let (mut ca, mut cb) = (Vec::new(), Vec::new());
     for (b, band) in bands.iter().enumerate() {
         let (k0, k1) = grid.range(band);
-        // The radiation interval (its two power matrices) the sums of `sums` belong to.
-        let mut open: Option<[usize; 2]> = None;
-        for kb in k0..=k1 {
-            let frac = grid.overlap(band, kb);
-            if frac == 0.0 {
-                continue;
-            }
-            let ck = if kb == 0 || kb == grid.n_bins - 1 {
-                1.0
-            } else {
-                2.0
-            };
-            let weight = frac * ck * scale;
-            let [(fa, ta), (fb, tb)] =
-                interpolation(&radiation.frequencies_hz, kb as f64 * grid.df_hz);
-            if open != Some([fa, fb]) {
-                if let Some(interval) = open {
-                    contract_all(&mut sums, radiation, interval, &families, &mut powers, b);
+        let mut kb = k0;
+        // Runs of bins that share a radiation interval (two power matrices).
+        while kb <= k1 {
+            let (start, mut interval) = (kb, None);
+            (ca.clear(), cb.clear());
+            while kb <= k1 {
+                let [(fa, ta), (fb, tb)] =
+                    interpolation(&radiation.frequencies_hz, kb as f64 * grid.df_hz);
+                if interval.is_some_and(|i| i != [fa, fb]) {
+                    break;
                 }
-                open = Some([fa, fb]);
+                interval = Some([fa, fb]);
+                let ck = if kb == 0 || kb == grid.n_bins - 1 {
+                    1.0
+                } else {
+                    2.0
+                };
+                let weight = grid.overlap(band, kb) * ck * scale;
+                ca.push(weight * ta);
+                cb.push(weight * tb);
+                kb += 1;
             }
-            for (sum, s) in sums.iter_mut().zip(&spectra) {
+            let Some([fa, fb]) = interval else { break };
+            for (((sum, s), o), axial) in sums
+                .iter_mut()
+                .zip(&spectra)
+                .zip(&radiation.orders)
+                .zip(&families)
+            {
                 for member in s.members.iter().flatten() {
-                    let x = &member[kb * s.modes..(kb + 1) * s.modes];
-                    if x.iter().all(|z| z.re == 0.0 && z.im == 0.0) {
-                        continue;
-                    }
-                    sum.add(x, weight * ta, weight * tb);
+                    sum.add(member, s.bins, start, &ca, &cb);
                 }
+                sum.contract([&o.power_w[fa], &o.power_w[fb]], axial, &mut powers, b);
             }
-        }
-        if let Some(interval) = open {
-            contract_all(&mut sums, radiation, interval, &families, &mut powers, b);
         }
     }
     Ok(WheelPower {
@@ -460,13 +462,15 @@ impl BinGrid {
 }
 
 /// The spectra P_k of the fixed-frame coordinates of one order's modes (mean removed,
-/// zero-padded to M), laid out bin by bin for the quadratic forms.
+/// zero-padded to M), mode by mode as real and imaginary parts (for the sums over bins).
 struct OrderSpectra {
     /// Modes of the order.
     modes: usize,
-    /// Per member (cos, sin), `[bin][mode]` for bins 0 ..= the last needed; `None` when no
-    /// mode of the order has that member (the sin of n = 0); a mode without it reads 0.
-    members: [Option<Vec<c64>>; 2],
+    /// Bins kept per mode: 0 ..= the last needed.
+    bins: usize,
+    /// Per member (cos, sin), [Re, Im] each `[mode][bin]`; `None` when no mode of the
+    /// order has that member (the sin of n = 0); a mode without it reads 0.
+    members: [Option<[Vec<f64>; 2]>; 2],
 }
 
 impl OrderSpectra {
@@ -488,7 +492,7 @@ impl OrderSpectra {
             if order.modes.iter().all(|&j| fixed[j][c].is_none()) {
                 continue;
             }
-            let mut layout = vec![c64::new(0.0, 0.0); bins * mo];
+            let mut layout = [vec![0.0; bins * mo], vec![0.0; bins * mo]];
             for (p, &j) in order.modes.iter().enumerate() {
                 let Some(x) = &fixed[j][c] else { continue };
                 let mean = x.iter().sum::<f64>() / x.len() as f64;
@@ -498,28 +502,19 @@ impl OrderSpectra {
                 input[x.len()..].fill(0.0);
                 fft.process_with_scratch(&mut input, &mut output, &mut scratch)
                     .map_err(NoiseError::Fft)?;
-                for (kb, z) in output[..bins].iter().enumerate() {
-                    layout[kb * mo + p] = c64::new(z.re, z.im);
+                let [re, im] = &mut layout;
+                let (re, im) = (&mut re[p * bins..][..bins], &mut im[p * bins..][..bins]);
+                for ((r, i), z) in re.iter_mut().zip(im.iter_mut()).zip(&output[..bins]) {
+                    (*r, *i) = (z.re, z.im);
                 }
             }
             *slot = Some(layout);
         }
-        Ok(Self { modes: mo, members })
-    }
-}
-
-/// Every order's sums ([`IntervalSums::contract`]) with its power matrices at the radiation
-/// frequencies `interval` = [a, b], into band `b` of `powers`; the sums are then zero.
-fn contract_all(
-    sums: &mut [IntervalSums],
-    radiation: &WheelRadiation,
-    [fa, fb]: [usize; 2],
-    families: &[Vec<bool>],
-    powers: &mut BandPowers,
-    band: usize,
-) {
-    for ((sum, o), axial) in sums.iter_mut().zip(&radiation.orders).zip(families) {
-        sum.contract([&o.power_w[fa], &o.power_w[fb]], axial, powers, band);
+        Ok(Self {
+            modes: mo,
+            bins,
+            members,
+        })
     }
 }
 
@@ -550,18 +545,22 @@ impl IntervalSums {
         }
     }
 
-    /// Adds the bin's spectra `x` (one member, one value per mode) with the weights
-    /// `ca` = w_k (1 - t_k) to S_a and `cb` = w_k t_k to S_b.
-    fn add(&mut self, x: &[c64], ca: f64, cb: f64) {
-        let mo = self.modes;
+    /// Adds the bins `start .. start + ca.len()` of one member's spectra `x` (real and
+    /// imaginary parts, `[mode][bin]`, `bins` per mode) with the weights `ca[k]` =
+    /// w_k (1 - t_k) to S_a and `cb[k]` = w_k t_k to S_b ([`bin_sums`]).
+    fn add(&mut self, x: &[Vec<f64>; 2], bins: usize, start: usize, ca: &[f64], cb: &[f64]) {
+        let (mo, n) = (self.modes, ca.len());
+        let part = |p: usize| {
+            let at = p * bins + start..p * bins + start + n;
+            [&x[0][at.clone()], &x[1][at]]
+        };
         let [sa, sb] = &mut self.s;
-        for (p, xp) in x.iter().enumerate() {
-            let cp = xp.conj();
-            let row = p * mo + p..(p + 1) * mo;
-            for ((a, b), xq) in sa[row.clone()].iter_mut().zip(&mut sb[row]).zip(&x[p..]) {
-                let z = cp * xq;
-                *a += z * ca;
-                *b += z * cb;
+        for p in 0..mo {
+            let xp = part(p);
+            for q in p..mo {
+                let [ar, ai, br, bi] = bin_sums(xp, part(q), ca, cb);
+                sa[p * mo + q] += c64::new(ar, ai);
+                sb[p * mo + q] += c64::new(br, bi);
             }
         }
     }
@@ -602,6 +601,40 @@ impl IntervalSums {
         }
         (powers.axial[b], powers.radial[b], powers.cross[b]) = (ax, ra, cr);
     }
+}
+
+/// Lanes of the sums over bins: four independent partial sums, added in a fixed order at the
+/// end (the same bits on every machine and thread count).
+const LANES: usize = 4;
+
+/// sum_k ca_k conj(x_p,k) x_q,k and sum_k cb_k conj(x_p,k) x_q,k over the bins of `ca`, as
+/// [Re, Im, Re, Im], from the real and imaginary parts of x_p and x_q: bin k goes to lane
+/// k mod [`LANES`], the lanes summed as (l0 + l1) + (l2 + l3). conj(x_p) x_q =
+/// (Re p Re q + Im p Im q) + i (Re p Im q - Im p Re q); for p = q the imaginary part is
+/// exactly 0.
+#[inline]
+fn bin_sums(p: [&[f64]; 2], q: [&[f64]; 2], ca: &[f64], cb: &[f64]) -> [f64; 4] {
+    let n = ca.len();
+    let ([pr, pi], [qr, qi], cb) = ([&p[0][..n], &p[1][..n]], [&q[0][..n], &q[1][..n]], &cb[..n]);
+    let mut acc = [[0.0f64; LANES]; 4];
+    let mut lane = |l: usize, k: usize| {
+        let zr = pr[k] * qr[k] + pi[k] * qi[k];
+        let zi = pr[k] * qi[k] - pi[k] * qr[k];
+        acc[0][l] += ca[k] * zr;
+        acc[1][l] += ca[k] * zi;
+        acc[2][l] += cb[k] * zr;
+        acc[3][l] += cb[k] * zi;
+    };
+    let full = n / LANES * LANES;
+    for k0 in (0..full).step_by(LANES) {
+        for l in 0..LANES {
+            lane(l, k0 + l);
+        }
+    }
+    for k in full..n {
+        lane(k - full, k);
+    }
+    acc.map(|a| (a[0] + a[1]) + (a[2] + a[3]))
 }
 
 /// The band powers being summed, W.
@@ -657,15 +690,21 @@ mod tests {
         let mut sums = IntervalSums::new(mo);
         let mut powers = BandPowers::new(2);
         let (mut direct, mut magnitude) = ([0.0; 3], 0.0);
-        for _ in 0..bins {
+        // One member's spectra, [Re, Im] laid out [mode][bin], and the bins' weights.
+        let mut x = [vec![0.0; mo * bins], vec![0.0; mo * bins]];
+        let (mut ca, mut cb) = (vec![0.0; bins], vec![0.0; bins]);
+        for k in 0..bins {
             let t = 0.5 * (r() + 1.0);
             let weight = 1e-3 * (1.5 + r());
-            let x: Vec<c64> = (0..mo).map(|_| c64::new(r(), r())).collect();
-            sums.add(&x, weight * (1.0 - t), weight * t);
+            (ca[k], cb[k]) = (weight * (1.0 - t), weight * t);
+            let xk: Vec<c64> = (0..mo).map(|_| c64::new(r(), r())).collect();
+            for (p, z) in xk.iter().enumerate() {
+                (x[0][p * bins + k], x[1][p * bins + k]) = (z.re, z.im);
+            }
             for p in 0..mo {
                 for q in 0..mo {
                     let w = wa[p * mo + q] * (1.0 - t) + wb[p * mo + q] * t;
-                    let term = (x[p].conj() * w * x[q]).re * weight;
+                    let term = (xk[p].conj() * w * xk[q]).re * weight;
                     match (axial[p], axial[q]) {
                         (true, true) => direct[0] += term,
                         (false, false) => direct[1] += term,
@@ -678,12 +717,16 @@ mod tests {
                         direct[2] += term;
                     }
                     magnitude += weight
-                        * x[p].norm()
-                        * x[q].norm()
+                        * xk[p].norm()
+                        * xk[q].norm()
                         * (wa[p * mo + q].norm() * (1.0 - t) + wb[p * mo + q].norm() * t);
                 }
             }
         }
+        // In two runs of bins (the second's length not a multiple of the lanes).
+        let split = 137;
+        sums.add(&x, bins, 0, &ca[..split], &cb[..split]);
+        sums.add(&x, bins, split, &ca[split..], &cb[split..]);
         sums.contract([&wa, &wb], &axial, &mut powers, 1);
         let n = (bins + 2 * mo * mo + 16) as f64;
         let bound = 2.0 * n * f64::EPSILON / (1.0 - n * f64::EPSILON) * magnitude;
