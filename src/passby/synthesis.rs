@@ -192,9 +192,11 @@ impl Unrolled {
             .for_each(|((a, g), (&i, &f))| *a += p * self.value(i, f) * g);
     }
 
-    /// [`Unrolled::accumulate`] four times at once on AVX2 registers, the two samples of
-    /// each term gathered: every lane does the same IEEE operations in the same order as
-    /// the scalar form (no fused multiply-add), so the sums are the same bits.
+    /// [`Unrolled::accumulate`] four times at once on AVX2 registers: each term's two
+    /// samples e_i, e_{i+1} are adjacent, so one 16-byte load per term and two interleaves
+    /// give the four e_i and the four e_{i+1} (cheaper than two gathers). Every lane does the
+    /// same IEEE operations in the same order as the scalar form (no fused multiply-add), so
+    /// the sums are the same bits.
     ///
     /// # Safety
     /// The CPU must support AVX2, and every `index` must come from [`Unrolled::positions`]
@@ -211,32 +213,35 @@ impl Unrolled {
         acc: &mut [f64],
     ) {
         use std::arch::x86_64::{
-            __m256i, _mm256_add_pd, _mm256_i64gather_pd, _mm256_loadu_pd, _mm256_loadu_si256,
-            _mm256_mul_pd, _mm256_set1_pd, _mm256_storeu_pd, _mm256_sub_pd,
+            _mm256_add_pd, _mm256_loadu_pd, _mm256_loadu2_m128d, _mm256_mul_pd, _mm256_set1_pd,
+            _mm256_storeu_pd, _mm256_sub_pd, _mm256_unpackhi_pd, _mm256_unpacklo_pd,
         };
         const LANES: usize = 4;
         let n = acc.len();
         let (gain, index, fraction) = (&gain[..n], &index[..n], &fraction[..n]);
         debug_assert!(index.iter().all(|&i| i + 1 < self.values.len()));
         let (pv, one) = (_mm256_set1_pd(p), _mm256_set1_pd(1.0));
-        let e0 = self.values.as_ptr();
+        let e = self.values.as_ptr();
         let blocks = n / LANES;
         for b in 0..blocks {
             let j = b * LANES;
-            // SAFETY: j + LANES <= n, the length of the four slices; the gathered values
-            // e_i and e_{i+1} lie in `values` (the caller's contract), and x86-64 usizes are
-            // the gather's 64-bit indices.
+            let i = &index[j..j + LANES];
+            // SAFETY: j + LANES <= n, the length of the four slices; e_i and e_{i+1} lie in
+            // `values` (the caller's contract).
             unsafe {
-                let i = _mm256_loadu_si256(index.as_ptr().add(j).cast::<__m256i>());
+                // [e_i0, e_i0+1, e_i2, e_i2+1] and [e_i1, e_i1+1, e_i3, e_i3+1].
+                let ac = _mm256_loadu2_m128d(e.add(i[2]), e.add(i[0]));
+                let bd = _mm256_loadu2_m128d(e.add(i[3]), e.add(i[1]));
+                let (lo, hi) = (_mm256_unpacklo_pd(ac, bd), _mm256_unpackhi_pd(ac, bd));
                 let f = _mm256_loadu_pd(fraction.as_ptr().add(j));
-                let lo = _mm256_i64gather_pd::<8>(e0, i);
-                let hi = _mm256_i64gather_pd::<8>(e0.add(1), i);
-                let e = _mm256_add_pd(
+                let value = _mm256_add_pd(
                     _mm256_mul_pd(lo, _mm256_sub_pd(one, f)),
                     _mm256_mul_pd(hi, f),
                 );
-                let term =
-                    _mm256_mul_pd(_mm256_mul_pd(pv, e), _mm256_loadu_pd(gain.as_ptr().add(j)));
+                let term = _mm256_mul_pd(
+                    _mm256_mul_pd(pv, value),
+                    _mm256_loadu_pd(gain.as_ptr().add(j)),
+                );
                 let a = acc.as_mut_ptr().add(j);
                 _mm256_storeu_pd(a, _mm256_add_pd(_mm256_loadu_pd(a), term));
             }
