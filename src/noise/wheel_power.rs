@@ -205,7 +205,8 @@ pub fn wheel_band_power(inputs: &WheelPowerInputs<'_>) -> Result<WheelPower, Noi
         // Runs of bins that share a radiation interval (two power matrices).
         while kb <= k1 {
             let (start, mut interval) = (kb, None);
-            (ca.clear(), cb.clear());
+            ca.clear();
+            cb.clear();
             while kb <= k1 {
                 let [(fa, ta), (fb, tb)] =
                     interpolation(&radiation.frequencies_hz, kb as f64 * grid.df_hz);
