@@ -6,7 +6,8 @@
 //! on the range, so every case sees the numbers it would see alone). Geometries are built once
 //! per [`geometry_key`], and the noise stage (the long field track's forced response, the
 //! force-independent part of the noise) once per [`noise_stage_key`], which does not contain the
-//! speed: a speed sweep solves the field track once. Groups and their cases run as rayon tasks in the caller's pool, each
+//! speed: a speed sweep solves the field track once. Groups and their cases run as rayon tasks in the caller's pool, a
+//! group's cases from one queue, longest first (by [`Scenario::time_steps_estimate`]), each
 //! case's two models in parallel as in a single run. Every case's numbers are those of
 //! [`Prepared::new`] + [`Prepared::run`], bit for bit, whatever the pool size or the
 //! subset of cases run, because no reduction crosses cases.
@@ -353,7 +354,12 @@ fn run_group(
         }
     };
     let path = track.path(group.range_m.0, group.range_m.1);
-    group.cases.into_par_iter().for_each(|(case, scenario)| {
+    // Longest first, handed out one at a time as workers become free (a shared queue, not
+    // rayon's halving split): the cases still running at the end are the shortest, so both
+    // cores stay busy to the end. Which worker runs a case does not change its numbers.
+    let mut cases = group.cases;
+    cases.sort_by(|a, b| case_cost(&b.1).total_cmp(&case_cost(&a.1)));
+    cases.into_iter().par_bridge().for_each(|(case, scenario)| {
         let t = Instant::now();
         let run = run_case(scenario, &track, (&path, group.range_m), shared, options);
         let wall_s = t.elapsed().as_secs_f64();
@@ -368,6 +374,17 @@ fn run_group(
         };
         on_done(&outcome, full.as_ref());
     });
+}
+
+/// The relative cost of a case for the order of the queue: its time steps, twice with the
+/// rolling-noise baseline (one more time loop per model).
+fn case_cost(scenario: &Scenario) -> f64 {
+    let loops = if scenario.noise.enabled && scenario.noise.baseline {
+        2.0
+    } else {
+        1.0
+    };
+    loops * scenario.time_steps_estimate()
 }
 
 /// One case on its shared stages: the track stage and path of its group, its geometry and
