@@ -674,6 +674,17 @@ fn project_two_avx2(f: [&[f64]; 4], c: &[f64], e: &[f64]) -> [[f64; 4]; 2] {
 mod tests {
     use super::*;
 
+    /// A fixed pseudo-random sequence in [0, 1) (xorshift64, the top 53 bits).
+    fn unit_sequence(seed: u64) -> impl FnMut() -> f64 {
+        let mut state = seed;
+        move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
     /// Reference by brute force: composite Gauss with many panels, graded near theta = 0.
     fn reference(pair: Pair, k: f64, n: usize) -> (f64, f64, f64, f64) {
         let [r0, z0] = pair.x;
@@ -737,13 +748,8 @@ mod tests {
     fn projections_sum_in_the_documented_order_bit_for_bit() {
         // Sample counts with every remainder modulo LANES, values of mixed signs and
         // magnitudes (a fixed pseudo-random sequence), in the build the kernels use.
-        let mut state = 0x2545_f491_4f6c_dd1du64;
-        let mut next = || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
+        let mut uniform = unit_sequence(0x2545_f491_4f6c_dd1d);
+        let mut next = || uniform() * 2.0 - 1.0;
         for m in [1, 3, 4, 5, 8, 13, 64, 131] {
             let mut v = || {
                 (0..m)
@@ -780,13 +786,7 @@ mod tests {
         // functions for peak widths from 1e-7 to 1e4 (and the on-axis infinity) and
         // bandwidths from 0 to 2000, a fixed pseudo-random sequence plus every power of two
         // of theta_s / beta (the panel count's boundaries).
-        let mut state = 0x9e37_79b9_7f4a_7c15u64;
-        let mut next = || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = unit_sequence(0x9e37_79b9_7f4a_7c15);
         let mut cases = Vec::new();
         for _ in 0..200_000 {
             let beta = 10f64.powf(-7.0 + 11.0 * next());
