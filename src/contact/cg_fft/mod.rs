@@ -7,11 +7,14 @@
 //!   prescribed approach, force, or approach in series with a compliance;
 //! - [`masked`]: [`solve_masked`], plain CG on a fixed contact set (the tangent stiffness);
 //! - `lanes`: the CG's passes over the grid as fixed-order multi-lane sums (vectorised, AVX2
-//!   when the CPU has it, the same bits either way).
+//!   when the CPU has it, the same bits either way);
+//! - `pack`: the inverse transform's pack of row pairs, a transpose (AVX2 when the CPU has
+//!   it, the same bits either way).
 
 mod lanes;
 pub mod masked;
 pub mod operator;
+mod pack;
 pub mod solve;
 
 pub use masked::solve_masked;

@@ -30,10 +30,11 @@
 //! approximation of A^-1, and the CG certifies its answer with an f64 product
 //! ([`super::solve_cg`]; docs/numerics.md, "Mixed precision in the CG").
 
+use super::pack::{Pack, Sizes, pack};
 use crate::contact::influence::InfluenceTable;
 use crate::fft_len::smooth_even_len;
 use rustfft::num_complex::Complex;
-use rustfft::{Fft, FftNum, FftPlanner};
+use rustfft::{Fft, FftPlanner};
 use std::sync::Arc;
 
 /// FFT planners shared by the operators of one solver: a plan for a length and precision is
@@ -61,7 +62,7 @@ impl Default for FftPlans {
 
 /// The floating-point types a [`Convolution`] computes in (f64, f32), with the conversions
 /// from and to the f64 fields of the solver.
-trait Real: FftNum + Default {
+trait Real: Pack + Default {
     fn of_f64(x: f64) -> Self;
     fn to_f64(self) -> f64;
     fn planner(plans: &mut FftPlans) -> &mut FftPlanner<Self>;
@@ -128,6 +129,8 @@ struct Convolution<T: Real> {
     /// Packed row pairs, pair m = rows 2m and 2m + 1: ceil(py / 2) rows of px.
     pairs: Vec<Complex<T>>,
     scratch: Vec<Complex<T>>,
+    /// The CPU has AVX2 (the pack's build; the same bits either way).
+    avx2: bool,
 }
 
 impl FftInfluence {
@@ -261,6 +264,10 @@ impl<T: Real> Convolution<T> {
             spec: vec![Complex::default(); kx_len * py],
             pairs: vec![Complex::default(); py.div_ceil(2) * px],
             scratch: vec![Complex::default(); scratch_len],
+            #[cfg(target_arch = "x86_64")]
+            avx2: std::is_x86_feature_detected!("avx2"),
+            #[cfg(not(target_arch = "x86_64"))]
+            avx2: false,
         }
     }
 
@@ -348,35 +355,9 @@ impl<T: Real> Convolution<T> {
             }
         }
         let n_pairs = ny.div_ceil(2);
+        let sizes = Sizes { px, py, kl };
+        pack(&self.spec, &mut self.pairs, sizes, ny, self.avx2);
         let pairs = &mut self.pairs[..n_pairs * px];
-        for (m, z) in pairs.chunks_exact_mut(px).enumerate() {
-            let (ra, rb) = (2 * m, (2 * m + 1 < ny).then_some(2 * m + 1));
-            let (low, high) = z.split_at_mut(kl);
-            // k = 0..kl, then the mirrored k = 1..=px-kl into px - k.
-            let cols = self.spec.chunks_exact(py);
-            // The columns from k = 1 (not `cols.skip(1)`: a skipping iterator zips slower).
-            let cols1 = self.spec[py.min(self.spec.len())..].chunks_exact(py);
-            match rb {
-                Some(rb) => {
-                    for (zk, col) in low.iter_mut().zip(cols) {
-                        let (a, b) = (col[ra], col[rb]);
-                        *zk = Complex::new(a.re - b.im, a.im + b.re);
-                    }
-                    for (zn, col) in high.iter_mut().rev().zip(cols1) {
-                        let (a, b) = (col[ra], col[rb]);
-                        *zn = Complex::new(a.re + b.im, b.re - a.im);
-                    }
-                }
-                None => {
-                    for (zk, col) in low.iter_mut().zip(cols) {
-                        *zk = col[ra];
-                    }
-                    for (zn, col) in high.iter_mut().rev().zip(cols1) {
-                        *zn = col[ra].conj();
-                    }
-                }
-            }
-        }
         self.row_inv.process_with_scratch(pairs, &mut self.scratch);
         for (m, z) in pairs.chunks_exact(px).enumerate() {
             let a = &mut u[2 * m * nx..(2 * m + 1) * nx];
@@ -426,6 +407,34 @@ mod tests {
             for (a, b) in u.iter().zip(&direct) {
                 assert!((a - b).abs() < 1e-12 * umax, "{nx}x{ny}: {a} vs {b}");
             }
+        }
+    }
+
+    /// The three convolutions give the same bits with the pack's AVX2 and portable builds
+    /// (on grids with even and odd nx and ny, padded and periodic).
+    #[test]
+    fn pack_builds_give_the_same_products() {
+        for (nx, ny) in [(7, 5), (16, 9), (40, 36), (33, 17), (1, 4)] {
+            let table = InfluenceTable::new(nx, ny, 0.25e-3, 0.4e-3, 1.15e11);
+            let p: Vec<f64> = (0..nx * ny)
+                .map(|k| 1e8 * (((k * 7919) % 13) as f64 - 6.0) + 3e8 * (k as f64 * 0.01).sin())
+                .collect();
+            let run = |avx2: bool| {
+                let mut op = FftInfluence::new(&table);
+                op.product.avx2 = avx2;
+                op.product_single.avx2 = avx2;
+                op.preconditioner.avx2 = avx2;
+                let mut u = vec![vec![0.0; nx * ny]; 3];
+                op.apply(&p, &mut u[0]);
+                op.apply_single(&p, &mut u[1]);
+                op.apply_inverse(&p, &mut u[2]);
+                u.concat().iter().map(|v| v.to_bits()).collect::<Vec<u64>>()
+            };
+            assert_eq!(
+                run(false),
+                run(std::is_x86_feature_detected!("avx2")),
+                "{nx}x{ny}"
+            );
         }
     }
 

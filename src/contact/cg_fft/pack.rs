@@ -1,0 +1,331 @@
+//! The inverse transform's pack: two rows' Hermitian spectra into one complex row.
+//!
+//! After the inverse FFT along y the spectrum is column-major (column kx, length py, the rows
+//! y in order). Rows a = 2m and b = 2m + 1 are packed as Z(k) = P_a(k) + i P_b(k) and
+//! Z(-k) = conj P_a(k) + i conj P_b(k) (Brigham 1988, section 9.3), that is
+//!
+//! Z(k) = (a.re - b.im, a.im + b.re),  Z(px - k) = (a.re + b.im, b.re - a.im),
+//!
+//! for a = P_a(k), b = P_b(k), into row m of px complex values (Z(k) for k = 0..kl, Z(px - k)
+//! for k = 1..=px - kl). It is a transpose: the two values (a, b) are adjacent in the column,
+//! the outputs of one column go to one row each. The AVX2 build takes a block of row pairs
+//! per column (one 16-byte load of (a, b) in f32, 32 bytes in f64; both outputs by two
+//! shuffles, a sign flip and one addition, x - y computed as x + (-y), which IEEE 754
+//! defines to be the same number), so a column's cache line serves the whole block; the
+//! portable build is the plain loop. Both give the same bits (no fused operation in either).
+
+use rustfft::FftNum;
+use rustfft::num_complex::Complex;
+
+/// The row pairs the AVX2 build takes per column: four pairs are one cache line of an f32
+/// column and two of an f64 one.
+#[cfg(target_arch = "x86_64")]
+const BLOCK: usize = 4;
+
+/// The floating-point types with a pack (f64, f32): the AVX2 build of the full pairs.
+pub(super) trait Pack: FftNum {
+    /// Packs pairs 0..full (both rows present) of `spec` into `pairs` with AVX2.
+    ///
+    /// # Safety
+    /// The CPU must have AVX2; the sizes as checked by [`pack`].
+    #[cfg(target_arch = "x86_64")]
+    unsafe fn pack_full_avx2(
+        spec: &[Complex<Self>],
+        pairs: &mut [Complex<Self>],
+        sizes: Sizes,
+        full: usize,
+    );
+}
+
+/// The grid sizes of a pack: px (row length), py (column length), kl (columns kept).
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Sizes {
+    pub px: usize,
+    pub py: usize,
+    pub kl: usize,
+}
+
+/// Packs rows 0..ny of the column-major `spec` (kl columns of py) pairwise into `pairs`
+/// (ceil(ny / 2) rows of px); the last pair of an odd ny has row a alone (b = 0). `avx2`:
+/// the CPU has AVX2 (the same bits either way).
+pub(super) fn pack<T: Pack>(
+    spec: &[Complex<T>],
+    pairs: &mut [Complex<T>],
+    sizes: Sizes,
+    ny: usize,
+    avx2: bool,
+) {
+    let Sizes { px, py, kl } = sizes;
+    let n_pairs = ny.div_ceil(2);
+    assert!(
+        kl <= px && px < 2 * kl && ny <= py && spec.len() >= kl * py && pairs.len() >= n_pairs * px,
+        "pack: sizes {sizes:?}, ny {ny}, spec {}, pairs {}",
+        spec.len(),
+        pairs.len()
+    );
+    let mut first = 0;
+    #[cfg(target_arch = "x86_64")]
+    if avx2 {
+        let full = ny / 2;
+        // SAFETY: the caller detected AVX2; the sizes are checked above.
+        unsafe { T::pack_full_avx2(spec, pairs, sizes, full) };
+        first = full;
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = avx2;
+    for m in first..n_pairs {
+        pack_pair(spec, &mut pairs[m * px..(m + 1) * px], sizes, m, ny);
+    }
+}
+
+/// Row pair m into z (px values): the portable build.
+fn pack_pair<T: FftNum>(
+    spec: &[Complex<T>],
+    z: &mut [Complex<T>],
+    sizes: Sizes,
+    m: usize,
+    ny: usize,
+) {
+    let Sizes { py, kl, .. } = sizes;
+    let (ra, rb) = (2 * m, (2 * m + 1 < ny).then_some(2 * m + 1));
+    let (low, high) = z.split_at_mut(kl);
+    // k = 0..kl, then the mirrored k = 1..=px-kl into px - k.
+    let cols = spec[..kl * py].chunks_exact(py);
+    // The columns from k = 1 (not `cols.skip(1)`: a skipping iterator zips slower).
+    let cols1 = spec[py.min(spec.len())..].chunks_exact(py);
+    match rb {
+        Some(rb) => {
+            for (zk, col) in low.iter_mut().zip(cols) {
+                let (a, b) = (col[ra], col[rb]);
+                *zk = Complex::new(a.re - b.im, a.im + b.re);
+            }
+            for (zn, col) in high.iter_mut().rev().zip(cols1) {
+                let (a, b) = (col[ra], col[rb]);
+                *zn = Complex::new(a.re + b.im, b.re - a.im);
+            }
+        }
+        None => {
+            for (zk, col) in low.iter_mut().zip(cols) {
+                *zk = col[ra];
+            }
+            for (zn, col) in high.iter_mut().rev().zip(cols1) {
+                *zn = col[ra].conj();
+            }
+        }
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+impl Pack for f32 {
+    unsafe fn pack_full_avx2(
+        spec: &[Complex<f32>],
+        pairs: &mut [Complex<f32>],
+        sizes: Sizes,
+        full: usize,
+    ) {
+        // SAFETY: forwarded from the caller.
+        unsafe { avx2::pack_f32(spec, pairs, sizes, full) }
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+impl Pack for f64 {
+    unsafe fn pack_full_avx2(
+        spec: &[Complex<f64>],
+        pairs: &mut [Complex<f64>],
+        sizes: Sizes,
+        full: usize,
+    ) {
+        // SAFETY: forwarded from the caller.
+        unsafe { avx2::pack_f64(spec, pairs, sizes, full) }
+    }
+}
+
+#[cfg(not(target_arch = "x86_64"))]
+impl Pack for f32 {}
+
+#[cfg(not(target_arch = "x86_64"))]
+impl Pack for f64 {}
+
+#[cfg(target_arch = "x86_64")]
+mod avx2 {
+    use super::{BLOCK, Sizes};
+    use rustfft::num_complex::Complex;
+    use std::arch::x86_64::*;
+
+    /// Lanes (a.re, a.im, b.re, b.im) -> (a.re, a.im, a.re, b.re) and (b.im, b.re, b.im,
+    /// a.im): the operands of Z(k) and Z(px - k), the second with lanes 0 and 3 negated.
+    const FIRST: i32 = 0b10_00_01_00;
+    const SECOND: i32 = 0b01_11_10_11;
+
+    /// The f32 pack of pairs 0..full (`Pack::pack_full_avx2`).
+    ///
+    /// # Safety
+    /// AVX2; spec holds kl columns of py >= 2 full values, pairs full rows of px, kl <= px.
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn pack_f32(
+        spec: &[Complex<f32>],
+        pairs: &mut [Complex<f32>],
+        sizes: Sizes,
+        full: usize,
+    ) {
+        let Sizes { px, py, kl } = sizes;
+        let hi_last = px - kl;
+        let s = spec.as_ptr() as *const f32;
+        let z = pairs.as_mut_ptr() as *mut f32;
+        let sign = _mm_set_ps(-0.0, 0.0, 0.0, -0.0);
+        let mut m0 = 0;
+        while m0 < full {
+            let m1 = (m0 + BLOCK).min(full);
+            for k in 0..kl {
+                // SAFETY: column k < kl, rows 2m + 1 < 2 full <= py; row m < full, k and
+                // px - k < px.
+                unsafe {
+                    let col = s.add(2 * k * py);
+                    for m in m0..m1 {
+                        let v = _mm_loadu_ps(col.add(4 * m));
+                        let x = _mm_shuffle_ps::<FIRST>(v, v);
+                        let y = _mm_xor_ps(_mm_shuffle_ps::<SECOND>(v, v), sign);
+                        let r = _mm_castps_si128(_mm_add_ps(x, y));
+                        let row = z.add(2 * m * px);
+                        (row.add(2 * k) as *mut i64).write_unaligned(_mm_cvtsi128_si64(r));
+                        if k >= 1 && k <= hi_last {
+                            (row.add(2 * (px - k)) as *mut i64)
+                                .write_unaligned(_mm_extract_epi64::<1>(r));
+                        }
+                    }
+                }
+            }
+            m0 = m1;
+        }
+    }
+
+    /// The f64 pack of pairs 0..full (`Pack::pack_full_avx2`).
+    ///
+    /// # Safety
+    /// As [`pack_f32`].
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn pack_f64(
+        spec: &[Complex<f64>],
+        pairs: &mut [Complex<f64>],
+        sizes: Sizes,
+        full: usize,
+    ) {
+        let Sizes { px, py, kl } = sizes;
+        let hi_last = px - kl;
+        let s = spec.as_ptr() as *const f64;
+        let z = pairs.as_mut_ptr() as *mut f64;
+        let sign = _mm256_set_pd(-0.0, 0.0, 0.0, -0.0);
+        let mut m0 = 0;
+        while m0 < full {
+            let m1 = (m0 + BLOCK).min(full);
+            for k in 0..kl {
+                // SAFETY: as in `pack_f32`.
+                unsafe {
+                    let col = s.add(2 * k * py);
+                    for m in m0..m1 {
+                        let v = _mm256_loadu_pd(col.add(4 * m));
+                        let x = _mm256_permute4x64_pd::<FIRST>(v);
+                        let y = _mm256_xor_pd(_mm256_permute4x64_pd::<SECOND>(v), sign);
+                        let r = _mm256_add_pd(x, y);
+                        let row = z.add(2 * m * px);
+                        _mm_storeu_pd(row.add(2 * k), _mm256_castpd256_pd128(r));
+                        if k >= 1 && k <= hi_last {
+                            _mm_storeu_pd(row.add(2 * (px - k)), _mm256_extractf128_pd::<1>(r));
+                        }
+                    }
+                }
+            }
+            m0 = m1;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A column-major spectrum of kl columns of py with every value distinct, both signs,
+    /// and some exact zeros and ties (a.re = b.im) so that the sign of a zero difference is
+    /// tested too.
+    fn spectrum<T: FftNum + From<f32>>(kl: usize, py: usize) -> Vec<Complex<T>> {
+        (0..kl * py)
+            .map(|i| {
+                let re = ((i * 7919) % 23) as f32 - 11.0 + 0.37 * (i as f32).sin();
+                let im = if i % 5 == 0 {
+                    0.0
+                } else if i % 7 == 0 {
+                    re
+                } else {
+                    ((i * 104_729) % 19) as f32 * 0.61 - 5.0
+                };
+                Complex::new(T::from(re), T::from(im))
+            })
+            .collect()
+    }
+
+    /// The pack of the explicit formulas, row by row (the definition the builds follow).
+    fn reference<T: FftNum>(spec: &[Complex<T>], s: Sizes, ny: usize) -> Vec<Complex<T>> {
+        let mut z = vec![Complex::new(T::zero(), T::zero()); ny.div_ceil(2) * s.px];
+        for m in 0..ny.div_ceil(2) {
+            for k in 0..s.kl {
+                let a = spec[k * s.py + 2 * m];
+                let b = if 2 * m + 1 < ny {
+                    spec[k * s.py + 2 * m + 1]
+                } else {
+                    Complex::new(T::zero(), T::zero())
+                };
+                if 2 * m + 1 < ny {
+                    z[m * s.px + k] = Complex::new(a.re - b.im, a.im + b.re);
+                    if k >= 1 && k <= s.px - s.kl {
+                        z[m * s.px + s.px - k] = Complex::new(a.re + b.im, b.re - a.im);
+                    }
+                } else {
+                    z[m * s.px + k] = a;
+                    if k >= 1 && k <= s.px - s.kl {
+                        z[m * s.px + s.px - k] = a.conj();
+                    }
+                }
+            }
+        }
+        z
+    }
+
+    fn bits<T: FftNum>(z: &[Complex<T>]) -> Vec<String> {
+        z.iter().map(|c| format!("{:?}", (c.re, c.im))).collect()
+    }
+
+    /// Both builds equal the formulas bit for bit (signed zeros included, `{:?}` prints
+    /// -0.0), in f32 and f64, on even and odd px, even and odd ny, and ny < py, and with
+    /// fewer and more pairs than one AVX2 block.
+    #[test]
+    fn builds_equal_the_formulas_bit_for_bit() {
+        fn check<T: Pack + From<f32>>() {
+            for (px, py, ny) in [
+                (192, 128, 64),
+                (192, 128, 63),
+                (14, 10, 5),
+                (7, 5, 5),
+                (9, 6, 6),
+                (16, 18, 9),
+                (2, 2, 1),
+                (1, 4, 4),
+            ] {
+                let s = Sizes {
+                    px,
+                    py,
+                    kl: px / 2 + 1,
+                };
+                let spec = spectrum::<T>(s.kl, py);
+                let want = bits(&reference(&spec, s, ny));
+                for avx2 in [false, std::is_x86_feature_detected!("avx2")] {
+                    let mut z = vec![Complex::new(T::zero(), T::zero()); ny.div_ceil(2) * px];
+                    pack(&spec, &mut z, s, ny, avx2);
+                    assert_eq!(bits(&z), want, "px {px} py {py} ny {ny} avx2 {avx2}");
+                }
+            }
+        }
+        check::<f32>();
+        check::<f64>();
+    }
+}
