@@ -30,7 +30,7 @@
 //! approximation of A^-1, and the CG certifies its answer with an f64 product
 //! ([`super::solve_cg`]; docs/numerics.md, "Mixed precision in the CG").
 
-use super::pack::{Pack, Sizes, pack};
+use super::pack::{Pack, Sizes, multiply, pack};
 use crate::contact::influence::InfluenceTable;
 use crate::fft_len::smooth_even_len;
 use rustfft::num_complex::Complex;
@@ -340,9 +340,7 @@ impl<T: Real> Convolution<T> {
     fn convolve(&mut self, p: &[f64], u: &mut [f64]) {
         let (nx, ny, px, py, kl) = (self.nx, self.ny, self.px, self.py, self.kx_len);
         self.forward(p, nx, ny);
-        for (s, &k) in self.spec.iter_mut().zip(&self.symbol) {
-            *s = *s * k;
-        }
+        multiply(&mut self.spec, &self.symbol, self.avx2);
         self.inv
             .process_with_scratch(&mut self.spec, &mut self.scratch);
         // Pack the rows' spectra pairwise, Z(k) = P_a(k) + i P_b(k) and

@@ -1,4 +1,5 @@
-//! The inverse transform's pack: two rows' Hermitian spectra into one complex row.
+//! The convolution's spectral passes: the inverse transform's pack of two rows' Hermitian
+//! spectra into one complex row, and the product of the spectrum with the symbol.
 //!
 //! After the inverse FFT along y the spectrum is column-major (column kx, length py, the rows
 //! y in order). Rows a = 2m and b = 2m + 1 are packed as Z(k) = P_a(k) + i P_b(k) and
@@ -12,7 +13,8 @@
 //! per column (one 16-byte load of (a, b) in f32, 32 bytes in f64; both outputs by two
 //! shuffles, a sign flip and one addition, x - y computed as x + (-y), which IEEE 754
 //! defines to be the same number), so a column's cache line serves the whole block; the
-//! portable build is the plain loop. Both give the same bits (no fused operation in either).
+//! portable build is the plain loop. The symbol product (re k, im k) takes four f32 or two f64
+//! values per AVX2 multiply. Both builds give the same bits (no fused operation in either).
 
 use rustfft::FftNum;
 use rustfft::num_complex::Complex;
@@ -35,6 +37,36 @@ pub(super) trait Pack: FftNum {
         sizes: Sizes,
         full: usize,
     );
+
+    /// `spec[i] *= symbol[i]` for the whole vector lanes, with AVX2; returns how many
+    /// values it did.
+    ///
+    /// # Safety
+    /// The CPU must have AVX2; spec and symbol of one length.
+    #[cfg(target_arch = "x86_64")]
+    unsafe fn multiply_avx2(spec: &mut [Complex<Self>], symbol: &[Self]) -> usize;
+}
+
+/// `spec[i] = spec[i] * symbol[i]` (a complex value times a real one: (re k, im k)), the
+/// spectrum times the convolution's symbol. `avx2`: the CPU has AVX2 (the same products,
+/// the same bits).
+pub(super) fn multiply<T: Pack>(spec: &mut [Complex<T>], symbol: &[T], avx2: bool) {
+    assert_eq!(
+        spec.len(),
+        symbol.len(),
+        "multiply: spectrum and symbol lengths"
+    );
+    let mut first = 0;
+    #[cfg(target_arch = "x86_64")]
+    if avx2 {
+        // SAFETY: the caller detected AVX2; the lengths are checked above.
+        first = unsafe { T::multiply_avx2(spec, symbol) };
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = avx2;
+    for (s, &k) in spec[first..].iter_mut().zip(&symbol[first..]) {
+        *s = *s * k;
+    }
 }
 
 /// The grid sizes of a pack: px (row length), py (column length), kl (columns kept).
@@ -126,6 +158,11 @@ impl Pack for f32 {
         // SAFETY: forwarded from the caller.
         unsafe { avx2::pack_f32(spec, pairs, sizes, full) }
     }
+
+    unsafe fn multiply_avx2(spec: &mut [Complex<f32>], symbol: &[f32]) -> usize {
+        // SAFETY: forwarded from the caller.
+        unsafe { avx2::multiply_f32(spec, symbol) }
+    }
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -138,6 +175,11 @@ impl Pack for f64 {
     ) {
         // SAFETY: forwarded from the caller.
         unsafe { avx2::pack_f64(spec, pairs, sizes, full) }
+    }
+
+    unsafe fn multiply_avx2(spec: &mut [Complex<f64>], symbol: &[f64]) -> usize {
+        // SAFETY: forwarded from the caller.
+        unsafe { avx2::multiply_f64(spec, symbol) }
     }
 }
 
@@ -157,8 +199,12 @@ mod avx2 {
     /// a.im): the operands of Z(k) and Z(px - k), the second with lanes 0 and 3 negated.
     const FIRST: i32 = 0b10_00_01_00;
     const SECOND: i32 = 0b01_11_10_11;
+    /// 64-bit lanes (0, 1, 2, 3) -> (0, 2, 3, 1).
+    const ORDER: i32 = 0b01_11_10_00;
 
-    /// The f32 pack of pairs 0..full (`Pack::pack_full_avx2`).
+    /// The f32 pack of pairs 0..full (`Pack::pack_full_avx2`): the mirrored columns
+    /// k = 1..=px - kl two at a time (Z(k), Z(k + 1) and Z(px - k - 1), Z(px - k) are
+    /// adjacent: one 16-byte store each), the others one at a time.
     ///
     /// # Safety
     /// AVX2; spec holds kl columns of py >= 2 full values, pairs full rows of px, kl <= px.
@@ -174,12 +220,49 @@ mod avx2 {
         let s = spec.as_ptr() as *const f32;
         let z = pairs.as_mut_ptr() as *mut f32;
         let sign = _mm_set_ps(-0.0, 0.0, 0.0, -0.0);
+        let sign2 = _mm256_set_m128(sign, sign);
         let mut m0 = 0;
         while m0 < full {
             let m1 = (m0 + BLOCK).min(full);
-            for k in 0..kl {
-                // SAFETY: column k < kl, rows 2m + 1 < 2 full <= py; row m < full, k and
-                // px - k < px.
+            // SAFETY (every block below): columns k < kl, rows 2m + 1 < 2 full <= py; rows
+            // m < full, positions k, k + 1 < kl and px - k - 1, px - k < px.
+            // Z(k) alone: k = 0 and k = px - kl + 1..kl.
+            for k in std::iter::once(0).chain(hi_last + 1..kl) {
+                unsafe {
+                    let col = s.add(2 * k * py);
+                    for m in m0..m1 {
+                        let v = _mm_loadu_ps(col.add(4 * m));
+                        let x = _mm_shuffle_ps::<FIRST>(v, v);
+                        let y = _mm_xor_ps(_mm_shuffle_ps::<SECOND>(v, v), sign);
+                        let r = _mm_castps_si128(_mm_add_ps(x, y));
+                        (z.add(2 * (m * px + k)) as *mut i64).write_unaligned(_mm_cvtsi128_si64(r));
+                    }
+                }
+            }
+            // Z(k) and Z(px - k), two columns at a time.
+            let mut k = 1;
+            while k < hi_last {
+                unsafe {
+                    let (col, col1) = (s.add(2 * k * py), s.add(2 * (k + 1) * py));
+                    for m in m0..m1 {
+                        let v = _mm256_set_m128(
+                            _mm_loadu_ps(col1.add(4 * m)),
+                            _mm_loadu_ps(col.add(4 * m)),
+                        );
+                        let x = _mm256_shuffle_ps::<FIRST>(v, v);
+                        let y = _mm256_xor_ps(_mm256_shuffle_ps::<SECOND>(v, v), sign2);
+                        // (Z(k), Z(px - k), Z(k + 1), Z(px - k - 1)) -> (Z(k), Z(k + 1),
+                        // Z(px - k - 1), Z(px - k)).
+                        let r =
+                            _mm256_permute4x64_pd::<ORDER>(_mm256_castps_pd(_mm256_add_ps(x, y)));
+                        let row = z.add(2 * m * px) as *mut f64;
+                        _mm_storeu_pd(row.add(k), _mm256_castpd256_pd128(r));
+                        _mm_storeu_pd(row.add(px - k - 1), _mm256_extractf128_pd::<1>(r));
+                    }
+                }
+                k += 2;
+            }
+            if k == hi_last {
                 unsafe {
                     let col = s.add(2 * k * py);
                     for m in m0..m1 {
@@ -189,15 +272,53 @@ mod avx2 {
                         let r = _mm_castps_si128(_mm_add_ps(x, y));
                         let row = z.add(2 * m * px);
                         (row.add(2 * k) as *mut i64).write_unaligned(_mm_cvtsi128_si64(r));
-                        if k >= 1 && k <= hi_last {
-                            (row.add(2 * (px - k)) as *mut i64)
-                                .write_unaligned(_mm_extract_epi64::<1>(r));
-                        }
+                        (row.add(2 * (px - k)) as *mut i64)
+                            .write_unaligned(_mm_extract_epi64::<1>(r));
                     }
                 }
             }
             m0 = m1;
         }
+    }
+
+    /// The f32 symbol product (`Pack::multiply_avx2`), four values per step.
+    ///
+    /// # Safety
+    /// AVX2; spec and symbol of one length.
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn multiply_f32(spec: &mut [Complex<f32>], symbol: &[f32]) -> usize {
+        let n = spec.len().min(symbol.len()) / 4 * 4;
+        let s = spec.as_mut_ptr() as *mut f32;
+        for i in (0..n).step_by(4) {
+            // SAFETY: values i..i + 4 <= n of both.
+            unsafe {
+                let k = _mm_loadu_ps(symbol.as_ptr().add(i));
+                let k2 = _mm256_set_m128(_mm_unpackhi_ps(k, k), _mm_unpacklo_ps(k, k));
+                let v = _mm256_loadu_ps(s.add(2 * i));
+                _mm256_storeu_ps(s.add(2 * i), _mm256_mul_ps(v, k2));
+            }
+        }
+        n
+    }
+
+    /// The f64 symbol product (`Pack::multiply_avx2`), two values per step.
+    ///
+    /// # Safety
+    /// AVX2; spec and symbol of one length.
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn multiply_f64(spec: &mut [Complex<f64>], symbol: &[f64]) -> usize {
+        let n = spec.len().min(symbol.len()) / 2 * 2;
+        let s = spec.as_mut_ptr() as *mut f64;
+        for i in (0..n).step_by(2) {
+            // SAFETY: values i..i + 2 <= n of both.
+            unsafe {
+                let k = _mm_loadu_pd(symbol.as_ptr().add(i));
+                let k2 = _mm256_permute4x64_pd::<0b01_01_00_00>(_mm256_castpd128_pd256(k));
+                let v = _mm256_loadu_pd(s.add(2 * i));
+                _mm256_storeu_pd(s.add(2 * i), _mm256_mul_pd(v, k2));
+            }
+        }
+        n
     }
 
     /// The f64 pack of pairs 0..full (`Pack::pack_full_avx2`).
@@ -322,6 +443,32 @@ mod tests {
                     let mut z = vec![Complex::new(T::zero(), T::zero()); ny.div_ceil(2) * px];
                     pack(&spec, &mut z, s, ny, avx2);
                     assert_eq!(bits(&z), want, "px {px} py {py} ny {ny} avx2 {avx2}");
+                }
+            }
+        }
+        check::<f32>();
+        check::<f64>();
+    }
+
+    /// The symbol product's builds equal (re k, im k) bit for bit, on lengths with and
+    /// without a remainder after the vector lanes.
+    #[test]
+    fn symbol_products_equal_bit_for_bit() {
+        fn check<T: Pack + From<f32>>() {
+            for n in [0, 1, 3, 4, 5, 8, 13, 97 * 128] {
+                let spec = spectrum::<T>(n, 1);
+                let symbol: Vec<T> = (0..n)
+                    .map(|i| T::from(((i * 31) % 17) as f32 * 0.13 - 1.0))
+                    .collect();
+                let want: Vec<Complex<T>> = spec
+                    .iter()
+                    .zip(&symbol)
+                    .map(|(c, &k)| Complex::new(c.re * k, c.im * k))
+                    .collect();
+                for avx2 in [false, std::is_x86_feature_detected!("avx2")] {
+                    let mut got = spec.clone();
+                    multiply(&mut got, &symbol, avx2);
+                    assert_eq!(bits(&got), bits(&want), "n {n} avx2 {avx2}");
                 }
             }
         }
