@@ -30,7 +30,7 @@
 //! approximation of A^-1, and the CG certifies its answer with an f64 product
 //! ([`super::solve_cg`]; docs/numerics.md, "Mixed precision in the CG").
 
-use super::pack::{Pack, Sizes, multiply, pack};
+use super::pack::{Pack, Sizes, multiply, pack, unpack};
 use crate::contact::influence::InfluenceTable;
 use crate::fft_len::smooth_even_len;
 use rustfft::num_complex::Complex;
@@ -289,7 +289,6 @@ impl<T: Real> Convolution<T> {
     fn forward(&mut self, src: &[f64], src_nx: usize, src_ny: usize) {
         let (px, py, kl) = (self.px, self.py, self.kx_len);
         let n_pairs = src_ny.div_ceil(2);
-        let half = T::of_f64(0.5);
         let pairs = &mut self.pairs[..n_pairs * px];
         for (m, z) in pairs.chunks_exact_mut(px).enumerate() {
             let a = &src[2 * m * src_nx..(2 * m + 1) * src_nx];
@@ -308,26 +307,13 @@ impl<T: Real> Convolution<T> {
         self.row_fwd.process_with_scratch(pairs, &mut self.scratch);
         // Unpack P_a(k) = (Z(k) + conj Z(-k)) / 2, P_b(k) = -i (Z(k) - conj Z(-k)) / 2 into
         // the column-major spectrum (k = 0..kl: Z(-k) = Z(px - k), Z(0) for k = 0).
-        for (m, z) in pairs.chunks_exact(px).enumerate() {
-            let (ra, rb) = (2 * m, (2 * m + 1 < src_ny).then_some(2 * m + 1));
-            let unpack = |col: &mut [Complex<T>], zk: Complex<T>, zn: Complex<T>| {
-                let zc = zn.conj();
-                col[ra] = (zk + zc) * half;
-                if let Some(rb) = rb {
-                    let d = (zk - zc) * half;
-                    col[rb] = Complex::new(d.im, -d.re);
-                }
-            };
-            // k = 0 pairs with itself; k = 1..kl with px - k (plain slice iterators: a
-            // chained one costs a state test per element).
-            let mut cols = self.spec.chunks_exact_mut(py);
-            if let Some(col) = cols.next() {
-                unpack(col, z[0], z[0]);
-            }
-            for (col, (&zk, &zn)) in cols.zip(z[1..kl].iter().zip(z[px + 1 - kl..].iter().rev())) {
-                unpack(col, zk, zn);
-            }
-        }
+        unpack(
+            pairs,
+            &mut self.spec,
+            Sizes { px, py, kl },
+            src_ny,
+            self.avx2,
+        );
         for k in 0..kl {
             self.spec[k * py + src_ny..(k + 1) * py].fill(Complex::default());
         }

@@ -1,5 +1,6 @@
 //! The convolution's spectral passes: the inverse transform's pack of two rows' Hermitian
-//! spectra into one complex row, and the product of the spectrum with the symbol.
+//! spectra into one complex row, its inverse (the forward transform's unpack), and the
+//! product of the spectrum with the symbol.
 //!
 //! After the inverse FFT along y the spectrum is column-major (column kx, length py, the rows
 //! y in order). Rows a = 2m and b = 2m + 1 are packed as Z(k) = P_a(k) + i P_b(k) and
@@ -45,6 +46,73 @@ pub(super) trait Pack: FftNum {
     /// The CPU must have AVX2; spec and symbol of one length.
     #[cfg(target_arch = "x86_64")]
     unsafe fn multiply_avx2(spec: &mut [Complex<Self>], symbol: &[Self]) -> usize;
+
+    /// Unpacks pairs 0..full (both rows present) of `pairs` into `spec` with AVX2.
+    ///
+    /// # Safety
+    /// The CPU must have AVX2; the sizes as checked by [`unpack`].
+    #[cfg(target_arch = "x86_64")]
+    unsafe fn unpack_full_avx2(
+        pairs: &[Complex<Self>],
+        spec: &mut [Complex<Self>],
+        sizes: Sizes,
+        full: usize,
+    );
+}
+
+/// The forward transform's unpack, the inverse of [`pack`]: row pair m of `pairs` (the
+/// transform of z = p_a + i p_b, px values) into rows a = 2m, b = 2m + 1 of the column-major
+/// `spec` (kl columns of py), P_a(k) = (Z(k) + conj Z(-k)) / 2 and
+/// P_b(k) = -i (Z(k) - conj Z(-k)) / 2 (Brigham 1988, section 9.3), Z(-k) = Z(px - k) and
+/// Z(0) for k = 0; rows 0..ny (row b alone absent for an odd ny). `avx2`: the CPU has AVX2
+/// (the same bits either way).
+pub(super) fn unpack<T: Pack>(
+    pairs: &[Complex<T>],
+    spec: &mut [Complex<T>],
+    sizes: Sizes,
+    ny: usize,
+    avx2: bool,
+) {
+    let Sizes { px, py, kl } = sizes;
+    let n_pairs = ny.div_ceil(2);
+    assert!(
+        kl <= px && px < 2 * kl && ny <= py && spec.len() >= kl * py && pairs.len() >= n_pairs * px,
+        "unpack: sizes {sizes:?}, ny {ny}, spec {}, pairs {}",
+        spec.len(),
+        pairs.len()
+    );
+    let mut first = 0;
+    #[cfg(target_arch = "x86_64")]
+    if avx2 {
+        let full = ny / 2;
+        // SAFETY: the caller detected AVX2; the sizes are checked above.
+        unsafe { T::unpack_full_avx2(pairs, spec, sizes, full) };
+        first = full;
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = avx2;
+    let half = T::from_f64(0.5).expect("0.5 is a float");
+    for m in first..n_pairs {
+        let z = &pairs[m * px..(m + 1) * px];
+        let (ra, rb) = (2 * m, (2 * m + 1 < ny).then_some(2 * m + 1));
+        let unpack = |col: &mut [Complex<T>], zk: Complex<T>, zn: Complex<T>| {
+            let zc = zn.conj();
+            col[ra] = (zk + zc) * half;
+            if let Some(rb) = rb {
+                let d = (zk - zc) * half;
+                col[rb] = Complex::new(d.im, -d.re);
+            }
+        };
+        // k = 0 pairs with itself; k = 1..kl with px - k (plain slice iterators: a chained
+        // one costs a state test per element).
+        let mut cols = spec[..kl * py].chunks_exact_mut(py);
+        if let Some(col) = cols.next() {
+            unpack(col, z[0], z[0]);
+        }
+        for (col, (&zk, &zn)) in cols.zip(z[1..kl].iter().zip(z[px + 1 - kl..].iter().rev())) {
+            unpack(col, zk, zn);
+        }
+    }
 }
 
 /// `spec[i] = spec[i] * symbol[i]` (a complex value times a real one: (re k, im k)), the
@@ -163,6 +231,16 @@ impl Pack for f32 {
         // SAFETY: forwarded from the caller.
         unsafe { avx2::multiply_f32(spec, symbol) }
     }
+
+    unsafe fn unpack_full_avx2(
+        pairs: &[Complex<f32>],
+        spec: &mut [Complex<f32>],
+        sizes: Sizes,
+        full: usize,
+    ) {
+        // SAFETY: forwarded from the caller.
+        unsafe { avx2::unpack_f32(pairs, spec, sizes, full) }
+    }
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -180,6 +258,16 @@ impl Pack for f64 {
     unsafe fn multiply_avx2(spec: &mut [Complex<f64>], symbol: &[f64]) -> usize {
         // SAFETY: forwarded from the caller.
         unsafe { avx2::multiply_f64(spec, symbol) }
+    }
+
+    unsafe fn unpack_full_avx2(
+        pairs: &[Complex<f64>],
+        spec: &mut [Complex<f64>],
+        sizes: Sizes,
+        full: usize,
+    ) {
+        // SAFETY: forwarded from the caller.
+        unsafe { avx2::unpack_f64(pairs, spec, sizes, full) }
     }
 }
 
@@ -274,6 +362,98 @@ mod avx2 {
                         (row.add(2 * k) as *mut i64).write_unaligned(_mm_cvtsi128_si64(r));
                         (row.add(2 * (px - k)) as *mut i64)
                             .write_unaligned(_mm_extract_epi64::<1>(r));
+                    }
+                }
+            }
+            m0 = m1;
+        }
+    }
+
+    /// (zk.re, zk.im) -> (zk.re, zk.im, zk.im, zk.re): the unpack's operands, the second
+    /// (Z(-k)) with lanes 1 and 3 negated, the result with lane 3 negated.
+    const UNPACK: i32 = 0b00_01_01_00;
+
+    /// The f32 unpack of pairs 0..full (`Pack::unpack_full_avx2`): (a, b) =
+    /// ((zk.re + zn.re) / 2, (zk.im + (-zn.im)) / 2, (zk.im + zn.im) / 2, -((zk.re + (-zn.re)) / 2))
+    /// for zk = Z(k), zn = Z(-k), the portable build's operations (x - y as x + (-y)).
+    ///
+    /// # Safety
+    /// AVX2; pairs holds full rows of px, spec kl columns of py >= 2 full values, kl <= px.
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn unpack_f32(
+        pairs: &[Complex<f32>],
+        spec: &mut [Complex<f32>],
+        sizes: Sizes,
+        full: usize,
+    ) {
+        let Sizes { px, py, kl } = sizes;
+        let z = pairs.as_ptr() as *const f32;
+        let s = spec.as_mut_ptr() as *mut f32;
+        let (sign_n, sign_out) = (
+            _mm_set_ps(-0.0, 0.0, -0.0, 0.0),
+            _mm_set_ps(-0.0, 0.0, 0.0, 0.0),
+        );
+        let half = _mm_set1_ps(0.5);
+        let mut m0 = 0;
+        while m0 < full {
+            let m1 = (m0 + BLOCK).min(full);
+            for k in 0..kl {
+                let kn = if k == 0 { 0 } else { px - k };
+                // SAFETY: k, kn < px in rows m < full; column k < kl, rows 2m + 1 < py.
+                unsafe {
+                    let col = s.add(2 * k * py);
+                    for m in m0..m1 {
+                        let row = z.add(2 * m * px);
+                        let zk =
+                            _mm_castsi128_ps(_mm_loadl_epi64(row.add(2 * k) as *const __m128i));
+                        let zn =
+                            _mm_castsi128_ps(_mm_loadl_epi64(row.add(2 * kn) as *const __m128i));
+                        let a = _mm_shuffle_ps::<UNPACK>(zk, zk);
+                        let b = _mm_xor_ps(_mm_shuffle_ps::<UNPACK>(zn, zn), sign_n);
+                        let r = _mm_xor_ps(_mm_mul_ps(_mm_add_ps(a, b), half), sign_out);
+                        _mm_storeu_ps(col.add(4 * m), r);
+                    }
+                }
+            }
+            m0 = m1;
+        }
+    }
+
+    /// The f64 unpack of pairs 0..full (`Pack::unpack_full_avx2`), as [`unpack_f32`].
+    ///
+    /// # Safety
+    /// As [`unpack_f32`].
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn unpack_f64(
+        pairs: &[Complex<f64>],
+        spec: &mut [Complex<f64>],
+        sizes: Sizes,
+        full: usize,
+    ) {
+        let Sizes { px, py, kl } = sizes;
+        let z = pairs.as_ptr() as *const f64;
+        let s = spec.as_mut_ptr() as *mut f64;
+        let (sign_n, sign_out) = (
+            _mm256_set_pd(-0.0, 0.0, -0.0, 0.0),
+            _mm256_set_pd(-0.0, 0.0, 0.0, 0.0),
+        );
+        let half = _mm256_set1_pd(0.5);
+        let mut m0 = 0;
+        while m0 < full {
+            let m1 = (m0 + BLOCK).min(full);
+            for k in 0..kl {
+                let kn = if k == 0 { 0 } else { px - k };
+                // SAFETY: as in `unpack_f32`.
+                unsafe {
+                    let col = s.add(2 * k * py);
+                    for m in m0..m1 {
+                        let row = z.add(2 * m * px);
+                        let zk = _mm256_castpd128_pd256(_mm_loadu_pd(row.add(2 * k)));
+                        let zn = _mm256_castpd128_pd256(_mm_loadu_pd(row.add(2 * kn)));
+                        let a = _mm256_permute4x64_pd::<UNPACK>(zk);
+                        let b = _mm256_xor_pd(_mm256_permute4x64_pd::<UNPACK>(zn), sign_n);
+                        let r = _mm256_xor_pd(_mm256_mul_pd(_mm256_add_pd(a, b), half), sign_out);
+                        _mm256_storeu_pd(col.add(4 * m), r);
                     }
                 }
             }
@@ -443,6 +623,54 @@ mod tests {
                     let mut z = vec![Complex::new(T::zero(), T::zero()); ny.div_ceil(2) * px];
                     pack(&spec, &mut z, s, ny, avx2);
                     assert_eq!(bits(&z), want, "px {px} py {py} ny {ny} avx2 {avx2}");
+                }
+            }
+        }
+        check::<f32>();
+        check::<f64>();
+    }
+
+    /// The unpack's builds equal the plain formulas bit for bit, on the pack test's grids.
+    #[test]
+    fn unpack_builds_equal_the_formulas_bit_for_bit() {
+        fn check<T: Pack + From<f32>>() {
+            for (px, py, ny) in [
+                (192usize, 128usize, 64usize),
+                (192, 128, 63),
+                (14, 10, 5),
+                (7, 5, 5),
+                (9, 6, 6),
+                (2, 2, 1),
+                (1, 4, 4),
+            ] {
+                let s = Sizes {
+                    px,
+                    py,
+                    kl: px / 2 + 1,
+                };
+                let pairs = spectrum::<T>(ny.div_ceil(2), px);
+                let half = T::from(0.5);
+                let mut want = vec![Complex::new(T::zero(), T::zero()); s.kl * py];
+                for m in 0..ny.div_ceil(2) {
+                    for k in 0..s.kl {
+                        let zk = pairs[m * px + k];
+                        let zn = pairs[m * px + if k == 0 { 0 } else { px - k }];
+                        want[k * py + 2 * m] =
+                            Complex::new((zk.re + zn.re) * half, (zk.im - zn.im) * half);
+                        if 2 * m + 1 < ny {
+                            want[k * py + 2 * m + 1] =
+                                Complex::new((zk.im + zn.im) * half, -((zk.re - zn.re) * half));
+                        }
+                    }
+                }
+                for avx2 in [false, std::is_x86_feature_detected!("avx2")] {
+                    let mut got = vec![Complex::new(T::zero(), T::zero()); s.kl * py];
+                    unpack(&pairs, &mut got, s, ny, avx2);
+                    assert_eq!(
+                        bits(&got),
+                        bits(&want),
+                        "px {px} py {py} ny {ny} avx2 {avx2}"
+                    );
                 }
             }
         }
