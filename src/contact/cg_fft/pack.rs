@@ -74,23 +74,12 @@ pub(super) fn unpack<T: Pack>(
     avx2: bool,
 ) {
     let Sizes { px, py, kl } = sizes;
-    let n_pairs = ny.div_ceil(2);
-    assert!(
-        kl <= px && px < 2 * kl && ny <= py && spec.len() >= kl * py && pairs.len() >= n_pairs * px,
-        "unpack: sizes {sizes:?}, ny {ny}, spec {}, pairs {}",
-        spec.len(),
-        pairs.len()
-    );
-    let mut first = 0;
-    #[cfg(target_arch = "x86_64")]
-    if avx2 {
-        let full = ny / 2;
-        // SAFETY: the caller detected AVX2; the sizes are checked above.
-        unsafe { T::unpack_full_avx2(pairs, spec, sizes, full) };
-        first = full;
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    let _ = avx2;
+    let n_pairs = checked_pairs("unpack", sizes, ny, spec.len(), pairs.len());
+    let first = avx2_pairs(ny, avx2, |full| {
+        // SAFETY: `avx2_pairs` calls this only when the caller detected AVX2; the sizes
+        // are checked above.
+        unsafe { T::unpack_full_avx2(pairs, spec, sizes, full) }
+    });
     let half = T::from_f64(0.5).expect("0.5 is a float");
     for m in first..n_pairs {
         let z = &pairs[m * px..(m + 1) * px];
@@ -137,6 +126,30 @@ pub(super) fn multiply<T: Pack>(spec: &mut [Complex<T>], symbol: &[T], avx2: boo
     }
 }
 
+/// The number of row pairs of a pack or unpack of rows 0..ny, after checking the sizes
+/// (kl columns of py in `spec`, px values per pair in `pairs`); `what` names the pass.
+fn checked_pairs(what: &str, sizes: Sizes, ny: usize, spec_len: usize, pairs_len: usize) -> usize {
+    let Sizes { px, py, kl } = sizes;
+    let n_pairs = ny.div_ceil(2);
+    assert!(
+        kl <= px && px < 2 * kl && ny <= py && spec_len >= kl * py && pairs_len >= n_pairs * px,
+        "{what}: sizes {sizes:?}, ny {ny}, spec {spec_len}, pairs {pairs_len}"
+    );
+    n_pairs
+}
+
+/// Runs `full(ny / 2)` (the AVX2 build on the full row pairs) when `avx2`, and returns the
+/// first pair left to the portable loop (ny / 2, or 0 without AVX2).
+fn avx2_pairs(ny: usize, avx2: bool, full: impl FnOnce(usize)) -> usize {
+    #[cfg(target_arch = "x86_64")]
+    if avx2 {
+        full(ny / 2);
+        return ny / 2;
+    }
+    let _ = (avx2, full);
+    0
+}
+
 /// The grid sizes of a pack: px (row length), py (column length), kl (columns kept).
 #[derive(Clone, Copy, Debug)]
 pub(super) struct Sizes {
@@ -155,24 +168,13 @@ pub(super) fn pack<T: Pack>(
     ny: usize,
     avx2: bool,
 ) {
-    let Sizes { px, py, kl } = sizes;
-    let n_pairs = ny.div_ceil(2);
-    assert!(
-        kl <= px && px < 2 * kl && ny <= py && spec.len() >= kl * py && pairs.len() >= n_pairs * px,
-        "pack: sizes {sizes:?}, ny {ny}, spec {}, pairs {}",
-        spec.len(),
-        pairs.len()
-    );
-    let mut first = 0;
-    #[cfg(target_arch = "x86_64")]
-    if avx2 {
-        let full = ny / 2;
-        // SAFETY: the caller detected AVX2; the sizes are checked above.
-        unsafe { T::pack_full_avx2(spec, pairs, sizes, full) };
-        first = full;
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    let _ = avx2;
+    let px = sizes.px;
+    let n_pairs = checked_pairs("pack", sizes, ny, spec.len(), pairs.len());
+    let first = avx2_pairs(ny, avx2, |full| {
+        // SAFETY: `avx2_pairs` calls this only when the caller detected AVX2; the sizes
+        // are checked above.
+        unsafe { T::pack_full_avx2(spec, pairs, sizes, full) }
+    });
     for m in first..n_pairs {
         pack_pair(spec, &mut pairs[m * px..(m + 1) * px], sizes, m, ny);
     }
@@ -215,61 +217,43 @@ fn pack_pair<T: FftNum>(
     }
 }
 
+/// `Pack` for a float type: each method forwards to its AVX2 kernel in [`avx2`].
 #[cfg(target_arch = "x86_64")]
-impl Pack for f32 {
-    unsafe fn pack_full_avx2(
-        spec: &[Complex<f32>],
-        pairs: &mut [Complex<f32>],
-        sizes: Sizes,
-        full: usize,
-    ) {
-        // SAFETY: forwarded from the caller.
-        unsafe { avx2::pack_f32(spec, pairs, sizes, full) }
-    }
+macro_rules! pack_by_avx2 {
+    ($t:ty, $pack:ident, $multiply:ident, $unpack:ident) => {
+        impl Pack for $t {
+            unsafe fn pack_full_avx2(
+                spec: &[Complex<$t>],
+                pairs: &mut [Complex<$t>],
+                sizes: Sizes,
+                full: usize,
+            ) {
+                // SAFETY: forwarded from the caller.
+                unsafe { avx2::$pack(spec, pairs, sizes, full) }
+            }
 
-    unsafe fn multiply_avx2(spec: &mut [Complex<f32>], symbol: &[f32]) -> usize {
-        // SAFETY: forwarded from the caller.
-        unsafe { avx2::multiply_f32(spec, symbol) }
-    }
+            unsafe fn multiply_avx2(spec: &mut [Complex<$t>], symbol: &[$t]) -> usize {
+                // SAFETY: forwarded from the caller.
+                unsafe { avx2::$multiply(spec, symbol) }
+            }
 
-    unsafe fn unpack_full_avx2(
-        pairs: &[Complex<f32>],
-        spec: &mut [Complex<f32>],
-        sizes: Sizes,
-        full: usize,
-    ) {
-        // SAFETY: forwarded from the caller.
-        unsafe { avx2::unpack_f32(pairs, spec, sizes, full) }
-    }
+            unsafe fn unpack_full_avx2(
+                pairs: &[Complex<$t>],
+                spec: &mut [Complex<$t>],
+                sizes: Sizes,
+                full: usize,
+            ) {
+                // SAFETY: forwarded from the caller.
+                unsafe { avx2::$unpack(pairs, spec, sizes, full) }
+            }
+        }
+    };
 }
 
 #[cfg(target_arch = "x86_64")]
-impl Pack for f64 {
-    unsafe fn pack_full_avx2(
-        spec: &[Complex<f64>],
-        pairs: &mut [Complex<f64>],
-        sizes: Sizes,
-        full: usize,
-    ) {
-        // SAFETY: forwarded from the caller.
-        unsafe { avx2::pack_f64(spec, pairs, sizes, full) }
-    }
-
-    unsafe fn multiply_avx2(spec: &mut [Complex<f64>], symbol: &[f64]) -> usize {
-        // SAFETY: forwarded from the caller.
-        unsafe { avx2::multiply_f64(spec, symbol) }
-    }
-
-    unsafe fn unpack_full_avx2(
-        pairs: &[Complex<f64>],
-        spec: &mut [Complex<f64>],
-        sizes: Sizes,
-        full: usize,
-    ) {
-        // SAFETY: forwarded from the caller.
-        unsafe { avx2::unpack_f64(pairs, spec, sizes, full) }
-    }
-}
+pack_by_avx2!(f32, pack_f32, multiply_f32, unpack_f32);
+#[cfg(target_arch = "x86_64")]
+pack_by_avx2!(f64, pack_f64, multiply_f64, unpack_f64);
 
 #[cfg(not(target_arch = "x86_64"))]
 impl Pack for f32 {}
