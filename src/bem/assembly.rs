@@ -33,13 +33,17 @@ use super::mesh::{Element, Mesh, shape};
 use super::quadrature::{gauss_legendre_cached, rules};
 use super::ring::{Pair, RingAcc, ring_kernels};
 
-/// One row for all harmonics 0..=n_max: entry (n, j) at index n * ncols + j, real and
-/// imaginary parts apart.
+/// One row for all harmonics 0..=n_max: entry (n, j) at index j * harmonics + n (the
+/// harmonics of one column side by side, so that a quadrature point's update of a column is
+/// one contiguous, vectorisable stretch), its real part at twice that index and its imaginary
+/// part next to it.
 pub(crate) struct Row {
-    pub a_re: Vec<f64>,
-    pub a_im: Vec<f64>,
-    pub b_re: Vec<f64>,
-    pub b_im: Vec<f64>,
+    /// Harmonics held, n_max + 1.
+    pub harmonics: usize,
+    /// A_ij (one entry per mesh node j).
+    pub a: Vec<f64>,
+    /// B_i,(e,a) (one entry per velocity sample 3 e + a).
+    pub b: Vec<f64>,
     /// s0 = ∫_S dG0/dn dS over the whole surface (the free term is 1 + s0).
     pub s0: f64,
 }
@@ -59,14 +63,17 @@ pub(crate) fn assemble_row(
     let nv = mesh.velocity_count();
     let harmonics = n_max + 1;
     let mut row = Row {
-        a_re: vec![0.0; harmonics * nn],
-        a_im: vec![0.0; harmonics * nn],
-        b_re: vec![0.0; harmonics * nv],
-        b_im: vec![0.0; harmonics * nv],
+        harmonics,
+        a: vec![0.0; 2 * harmonics * nn],
+        b: vec![0.0; 2 * harmonics * nv],
         s0: 0.0,
     };
     let mut s0 = 0.0;
     let mut points: Vec<(f64, f64)> = Vec::with_capacity(32);
+    // The kernels of one quadrature point times its weight, per harmonic, real and
+    // imaginary parts side by side as in the row.
+    let mut h = vec![0.0; 2 * harmonics];
+    let mut g = vec![0.0; 2 * harmonics];
     for (e, el) in mesh.elements.iter().enumerate() {
         element_rule(el, x, own_node, k, &mut points);
         for &(xi, w) in &points {
@@ -83,34 +90,36 @@ pub(crate) fn assemble_row(
             );
             s0 += wq * acc.h0;
             let nsh = shape(xi);
-            // Harmonic n's stretch of each row array (the entries and the order of the
-            // updates as with the flat indices n nn + node, n nv + 3 e + a).
-            let a_rows = row
-                .a_re
-                .chunks_exact_mut(nn)
-                .zip(row.a_im.chunks_exact_mut(nn));
-            let b_rows = row
-                .b_re
-                .chunks_exact_mut(nv)
-                .zip(row.b_im.chunks_exact_mut(nv));
-            for (n, ((ar, ai), (br, bi))) in a_rows.zip(b_rows).enumerate() {
-                let (hr, hi) = (acc.h_re[n] * wq, acc.h_im[n] * wq);
-                let (gr, gi) = (acc.g_re[n] * wq, acc.g_im[n] * wq);
-                let (br, bi) = (&mut br[3 * e..3 * e + 3], &mut bi[3 * e..3 * e + 3]);
-                for (a, &na) in nsh.iter().enumerate() {
-                    let j = el.nodes[a];
-                    ar[j] -= na * hr;
-                    ai[j] -= na * hi;
-                    br[a] += na * gr;
-                    bi[a] += na * gi;
+            for (out, re, im) in [
+                (&mut h, &acc.h_re, &acc.h_im),
+                (&mut g, &acc.g_re, &acc.g_im),
+            ] {
+                for (o, (&x_re, &x_im)) in out.chunks_exact_mut(2).zip(re.iter().zip(im)) {
+                    o[0] = x_re * wq;
+                    o[1] = x_im * wq;
+                }
+            }
+            // Each entry (n, j) or (n, 3 e + a) gets one update per quadrature point (an
+            // element never holds a node twice), in the order of the points.
+            for (a, &na) in nsh.iter().enumerate() {
+                let j = 2 * harmonics * el.nodes[a];
+                let q = 2 * harmonics * (3 * e + a);
+                for (o, &v) in row.a[j..j + 2 * harmonics].iter_mut().zip(&h) {
+                    *o -= na * v;
+                }
+                for (o, &v) in row.b[q..q + 2 * harmonics].iter_mut().zip(&g) {
+                    *o += na * v;
                 }
             }
         }
     }
     row.s0 = s0;
     if let Some(i) = own_node {
-        for n in 0..harmonics {
-            row.a_re[n * nn + i] += 1.0 + s0;
+        for v in row.a[2 * harmonics * i..2 * harmonics * (i + 1)]
+            .iter_mut()
+            .step_by(2)
+        {
+            *v += 1.0 + s0;
         }
     }
     row

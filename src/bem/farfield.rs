@@ -41,8 +41,15 @@ pub(crate) struct FarField {
     mu: Vec<(f64, f64)>,
     /// Source points: element, xi weight x Jacobian x r, position, normal, shape values.
     points: Vec<SourcePoint>,
-    /// J_m(k r sin phi) at index (direction * points + point) * (n_max + 2) + m.
+    /// J_m(k r sin phi) for the distinct values of sin phi (directions) and of r (source
+    /// points), at index (sine * radii + radius) * (n_max + 2) + m.
     bessel: Vec<f64>,
+    /// Per direction, its index among the distinct sin phi.
+    sine_of: Vec<usize>,
+    /// Per source point, its index among the distinct r.
+    radius_of: Vec<usize>,
+    /// Number of distinct r.
+    radii: usize,
     /// e^{ik (z − z_c) mu} of every pair, index direction * points + point.
     phase: Vec<c64>,
     n_max: usize,
@@ -87,20 +94,26 @@ impl FarField {
             }
         }
         let width = n_max + 2;
-        let mut bessel = vec![0.0; mu.len() * points.len() * width];
+        // J_m depends on k r sin phi alone: one table per distinct (sin phi, r), exact bits
+        // (mirrored directions and points at the same radius share theirs).
+        let (sines, sine_of) = distinct(mu.iter().map(|&(m, _)| (1.0 - m * m).max(0.0).sqrt()));
+        let (radii, radius_of) = distinct(points.iter().map(|sp| sp.position[0]));
+        let mut bessel = vec![0.0; sines.len() * radii.len() * width];
         let mut phase = vec![c64::new(0.0, 0.0); mu.len() * points.len()];
         // Directions in parallel, each independent: bit-identical for any thread count.
         bessel
-            .par_chunks_mut(points.len() * width)
-            .zip(phase.par_chunks_mut(points.len()))
+            .par_chunks_mut(radii.len() * width)
+            .zip(sines.par_iter())
+            .for_each(|(bessel, &sin_phi)| {
+                for (r, out) in radii.iter().zip(bessel.chunks_exact_mut(width)) {
+                    bessel_j(k * r * sin_phi, out);
+                }
+            });
+        phase
+            .par_chunks_mut(points.len())
             .zip(mu.par_iter())
-            .for_each(|((bessel, phase), &(m, _))| {
-                let sin_phi = (1.0 - m * m).max(0.0).sqrt();
+            .for_each(|(phase, &(m, _))| {
                 for (q, sp) in points.iter().enumerate() {
-                    bessel_j(
-                        k * sp.position[0] * sin_phi,
-                        &mut bessel[q * width..(q + 1) * width],
-                    );
                     let (s, c) = (k * (sp.position[1] - z_c) * m).sin_cos();
                     phase[q] = c64::new(c, s);
                 }
@@ -109,6 +122,9 @@ impl FarField {
             mu,
             points,
             bessel,
+            sine_of,
+            radius_of,
+            radii: radii.len(),
             phase,
             n_max,
             k,
@@ -160,7 +176,8 @@ impl FarField {
         for (d, &(mu, _)) in self.mu.iter().enumerate() {
             let sin_phi = (1.0 - mu * mu).max(0.0).sqrt();
             for (q, sp) in self.points.iter().enumerate() {
-                let j = &self.bessel[(d * np + q) * width..(d * np + q + 1) * width];
+                let at = (self.sine_of[d] * self.radii + self.radius_of[q]) * width;
+                let j = &self.bessel[at..at + width];
                 let jn = j[n];
                 let jd = if n == 0 {
                     -j[1]
@@ -196,6 +213,22 @@ impl FarField {
             s * (cn / (2.0 * rho_c))
         })
     }
+}
+
+/// The distinct values of `values` (equal bits, in order of first appearance) and each
+/// value's index among them.
+fn distinct(values: impl Iterator<Item = f64>) -> (Vec<f64>, Vec<usize>) {
+    let mut seen = std::collections::HashMap::new();
+    let mut unique = Vec::new();
+    let index = values
+        .map(|x| {
+            *seen.entry(x.to_bits()).or_insert_with(|| {
+                unique.push(x);
+                unique.len() - 1
+            })
+        })
+        .collect();
+    (unique, index)
 }
 
 /// J_0(x)..J_{len−1}(x) for x >= 0 by Miller's backward recurrence

@@ -32,7 +32,6 @@ pub(crate) fn solve_harmonic(
     rhs_scale: c64,
 ) -> Solved {
     let nn = mesh.nodes.len();
-    let nv = mesh.velocity_count();
     // For n >= 1 the pressure vanishes on the axis: those nodes are no unknowns.
     let active: Vec<usize> = (0..nn).filter(|&i| n == 0 || !mesh.on_axis[i]).collect();
     let na = active.len();
@@ -43,19 +42,15 @@ pub(crate) fn solve_harmonic(
         .collect();
     let m = rows.len();
     let nrhs = velocities.ncols();
-    let mut a = Mat::<c64>::zeros(m, na);
-    let mut b = Mat::<c64>::zeros(m, nrhs);
-    for (ri, row) in rows.iter().enumerate() {
-        for (cj, &j) in active.iter().enumerate() {
-            a[(ri, cj)] = c64::new(row.a_re[n * nn + j], row.a_im[n * nn + j]);
-        }
-        for c in 0..nrhs {
-            let mut s = c64::new(0.0, 0.0);
-            for q in 0..nv {
-                let g = c64::new(row.b_re[n * nv + q], row.b_im[n * nv + q]);
-                s += g * velocities[(q, c)];
-            }
-            b[(ri, c)] = rhs_scale * s;
+    let h = rows.first().map_or(1, |r| r.harmonics);
+    let mut a = Mat::<c64>::from_fn(m, na, |ri, cj| {
+        let at = 2 * (active[cj] * h + n);
+        c64::new(rows[ri].a[at], rows[ri].a[at + 1])
+    });
+    let mut b = velocity_product(&rows, n, velocities);
+    for c in 0..nrhs {
+        for s in b.col_mut(c).iter_mut() {
+            *s = rhs_scale * *s;
         }
     }
     let par = Par::Seq;
@@ -88,6 +83,47 @@ pub(crate) fn solve_harmonic(
         pressure,
         sigma_min,
     }
+}
+
+/// B_n V: sum_q B_i,q V_q,c for every row i of `rows` (harmonic `n`) and distribution c,
+/// each sum over the velocity samples q in ascending order (the complex products and sums
+/// as c64's). The rows side by side (lanes over i), so the loop over the rows vectorises.
+fn velocity_product(rows: &[&Row], n: usize, velocities: &Mat<c64>) -> Mat<c64> {
+    let m = rows.len();
+    let nv = velocities.nrows();
+    let h = rows.first().map_or(1, |r| r.harmonics);
+    // B_n's columns (one per velocity sample), rows side by side.
+    let mut bt_re = vec![0.0; nv * m];
+    let mut bt_im = vec![0.0; nv * m];
+    for (ri, row) in rows.iter().enumerate() {
+        for q in 0..nv {
+            bt_re[q * m + ri] = row.b[2 * (q * h + n)];
+            bt_im[q * m + ri] = row.b[2 * (q * h + n) + 1];
+        }
+    }
+    let mut out = Mat::<c64>::zeros(m, velocities.ncols());
+    let (mut s_re, mut s_im) = (vec![0.0; m], vec![0.0; m]);
+    for c in 0..velocities.ncols() {
+        s_re.fill(0.0);
+        s_im.fill(0.0);
+        for q in 0..nv {
+            let v = velocities[(q, c)];
+            let (gr, gi) = (&bt_re[q * m..(q + 1) * m], &bt_im[q * m..(q + 1) * m]);
+            // (g v).re = g.re v.re − g.im v.im, (g v).im = g.re v.im + g.im v.re.
+            for ((sr, si), (&g_re, &g_im)) in s_re
+                .iter_mut()
+                .zip(s_im.iter_mut())
+                .zip(gr.iter().zip(gi.iter()))
+            {
+                *sr += g_re * v.re - g_im * v.im;
+                *si += g_re * v.im + g_im * v.re;
+            }
+        }
+        for (i, o) in out.col_mut(c).iter_mut().enumerate() {
+            *o = c64::new(s_re[i], s_im[i]);
+        }
+    }
+    out
 }
 
 /// sigma_min of the factored system from its R factor (upper triangle of `qr`, n x n): a few
@@ -137,7 +173,8 @@ pub(crate) fn pressure_velocity_products(
     velocities: &Mat<c64>,
 ) -> Mat<c64> {
     let m = velocities.ncols();
-    let mut out = Mat::<c64>::zeros(m, m);
+    // M_ij at index i m + j.
+    let mut out = vec![c64::new(0.0, 0.0); m * m];
     let g8 = &rules().g8;
     let mut p = vec![c64::new(0.0, 0.0); m];
     let mut v = vec![c64::new(0.0, 0.0); m];
@@ -150,12 +187,13 @@ pub(crate) fn pressure_velocity_products(
                 p[c] = (0..3).map(|a| pressure[(el.nodes[a], c)] * nsh[a]).sum();
                 v[c] = (0..3).map(|a| velocities[(3 * e + a, c)] * nsh[a]).sum();
             }
-            for i in 0..m {
-                for j in 0..m {
-                    out[(i, j)] += p[j] * v[i].conj() * wr;
+            for (out_i, vi) in out.chunks_exact_mut(m.max(1)).zip(&v) {
+                let vc = vi.conj();
+                for (o, pj) in out_i.iter_mut().zip(&p) {
+                    *o += *pj * vc * wr;
                 }
             }
         }
     }
-    out
+    Mat::<c64>::from_fn(m, m, |i, j| out[i * m + j])
 }
