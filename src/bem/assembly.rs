@@ -51,7 +51,42 @@ pub(crate) struct Row {
 /// The row of field point `x`: `own_node` is the collocated node (None for an interior
 /// point); `acc` the ring-kernel workspace for harmonics 0..=n_max (its cached theta rules
 /// are reused from row to row).
+///
+/// On an x86-64 CPU with AVX2 (detected when `acc` was made) the same code runs compiled
+/// for it (the row updates four lanes wide instead of two); Rust never fuses a multiply and
+/// an add, so both builds perform the same IEEE operations in the same order and give the
+/// same bits (unit test).
 pub(crate) fn assemble_row(
+    mesh: &Mesh,
+    x: [f64; 2],
+    own_node: Option<usize>,
+    k: f64,
+    acc: &mut RingAcc,
+) -> Row {
+    #[cfg(target_arch = "x86_64")]
+    if acc.avx2() {
+        // SAFETY: the CPU supports AVX2 (detected by `RingAcc::with_store`).
+        return unsafe { assemble_row_avx2(mesh, x, own_node, k, acc) };
+    }
+    assemble_row_with(mesh, x, own_node, k, acc)
+}
+
+/// [`assemble_row`] compiled for AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn assemble_row_avx2(
+    mesh: &Mesh,
+    x: [f64; 2],
+    own_node: Option<usize>,
+    k: f64,
+    acc: &mut RingAcc,
+) -> Row {
+    assemble_row_with(mesh, x, own_node, k, acc)
+}
+
+/// [`assemble_row`] for the instruction set of its caller.
+#[inline(always)]
+fn assemble_row_with(
     mesh: &Mesh,
     x: [f64; 2],
     own_node: Option<usize>,

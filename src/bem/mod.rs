@@ -29,6 +29,7 @@ mod ring;
 mod solve;
 
 use std::f64::consts::PI;
+use std::sync::Arc;
 
 use faer::{Mat, c64};
 use rayon::prelude::*;
@@ -322,6 +323,9 @@ pub struct RadiationSolver {
     options: BemOptions,
     max_element_length_m: f64,
     chief: Vec<[f64; 2]>,
+    /// The ring kernels' theta rules, built once for all frequencies (a rule depends on a
+    /// few integers and the harmonic range, not on the frequency or the thread).
+    rules: Arc<ring::RuleStore>,
 }
 
 impl RadiationSolver {
@@ -383,6 +387,7 @@ impl RadiationSolver {
             options,
             max_element_length_m: h_max,
             chief,
+            rules: Arc::default(),
         })
     }
 
@@ -482,7 +487,7 @@ impl RadiationSolver {
         let rows = (0..nn + chief.len())
             .into_par_iter()
             .map_init(
-                || ring::RingAcc::new(n_max),
+                || ring::RingAcc::with_store(n_max, self.rules.clone()),
                 |acc, i| {
                     if i < nn {
                         assembly::assemble_row(mesh, mesh.nodes[i], Some(i), k, acc)

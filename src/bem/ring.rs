@@ -40,7 +40,8 @@
 //!
 //! Every rule (nodes, weights, sin^2(theta/2) and the table of cos(n theta)) depends only on a
 //! few integers (the trapezoid's interval count; theta_s's exponent, J and N for the graded
-//! rule) and is built once per [`RingAcc`] and reused for every pair that needs it; the
+//! rule) and is built once per [`RuleStore`] (one per solver, shared by the workspaces of
+//! all its frequencies and threads) and reused for every pair that needs it; the
 //! samples' kernel values are computed first and projected on the cos(n theta) table rows
 //! afterwards, so the harmonic loop vectorises.
 //!
@@ -50,11 +51,13 @@
 use std::collections::HashMap;
 use std::f64::consts::PI;
 use std::hash::BuildHasherDefault;
+use std::sync::{Arc, Mutex, PoisonError};
 
 use super::quadrature::{gauss_legendre_cached, rules};
 
 /// A theta rule on [0, pi]: weights, sin^2(theta/2) and cos(n theta) for n = 0..=n_max
 /// (row n at n * len), all at its samples.
+#[derive(Debug)]
 struct ThetaRule {
     w: Vec<f64>,
     s2: Vec<f64>,
@@ -119,7 +122,7 @@ impl std::hash::Hasher for RuleHasher {
 }
 
 /// Which rule a pair takes.
-#[derive(Clone, Copy, PartialEq, Eq, Hash)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 enum RuleKey {
     /// Trapezoidal rule with this many intervals on [0, pi].
     Trapezoid(usize),
@@ -130,6 +133,26 @@ enum RuleKey {
         panels: u32,
         outer: usize,
     },
+}
+
+/// The theta rules of one harmonic range 0..=n_max built so far, shared by every
+/// [`RingAcc`] made from it (the workers of all the frequencies of one solver). A rule
+/// depends on its key and n_max alone, so the values are the same whichever worker built
+/// it: sharing changes no result, only how often a rule is built.
+#[derive(Debug, Default)]
+pub(crate) struct RuleStore {
+    rules: Mutex<HashMap<(RuleKey, usize), Arc<ThetaRule>, BuildHasherDefault<RuleHasher>>>,
+}
+
+impl RuleStore {
+    /// The rule `key` for harmonics 0..=`n_max`, built if no worker has built it yet.
+    fn get(&self, key: RuleKey, n_max: usize) -> Arc<ThetaRule> {
+        let mut rules = self.rules.lock().unwrap_or_else(PoisonError::into_inner);
+        rules
+            .entry((key, n_max))
+            .or_insert_with(|| Arc::new(ThetaRule::new(&rule_points(key), n_max)))
+            .clone()
+    }
 }
 
 /// Accumulators for one (field point, source point) pair, harmonics 0..=n_max (real and
@@ -147,15 +170,30 @@ pub(crate) struct RingAcc {
     fh_im: Vec<f64>,
     /// The static double layer's values at the samples (weights included).
     fh0: Vec<f64>,
-    /// The rules built so far (lookup only: the order of insertion does not matter).
-    rules: HashMap<RuleKey, ThetaRule, BuildHasherDefault<RuleHasher>>,
+    /// The rules used so far (lookup only: the order of insertion does not matter), taken
+    /// from `store` on first use.
+    rules: HashMap<RuleKey, Arc<ThetaRule>, BuildHasherDefault<RuleHasher>>,
+    store: Arc<RuleStore>,
     /// Whether the CPU has AVX2 (detected once, here, not at every pair).
     #[cfg(target_arch = "x86_64")]
     avx2: bool,
 }
 
 impl RingAcc {
+    /// A workspace for harmonics 0..=`n_max` with a rule store of its own.
+    #[cfg(test)]
     pub fn new(n_max: usize) -> Self {
+        Self::with_store(n_max, Arc::default())
+    }
+
+    /// Whether the CPU has AVX2 (as detected when the workspace was made).
+    #[cfg(target_arch = "x86_64")]
+    pub fn avx2(&self) -> bool {
+        self.avx2
+    }
+
+    /// A workspace for harmonics 0..=`n_max` taking its theta rules from `store`.
+    pub fn with_store(n_max: usize, store: Arc<RuleStore>) -> Self {
         let z = vec![0.0; n_max + 1];
         Self {
             g_re: z.clone(),
@@ -169,6 +207,7 @@ impl RingAcc {
             fh_im: Vec::new(),
             fh0: Vec::new(),
             rules: HashMap::default(),
+            store,
             #[cfg(target_arch = "x86_64")]
             avx2: std::is_x86_feature_detected!("avx2"),
         }
@@ -358,7 +397,7 @@ pub(crate) struct Pair {
 pub(crate) fn ring_kernels(pair: Pair, k: f64, acc: &mut RingAcc) {
     #[cfg(target_arch = "x86_64")]
     if acc.avx2 {
-        // SAFETY: the CPU supports AVX2 (detected by `RingAcc::new`).
+        // SAFETY: the CPU supports AVX2 (detected by `RingAcc::with_store`).
         unsafe { ring_kernels_avx2(pair, k, acc) };
         return;
     }
@@ -405,10 +444,11 @@ fn ring_kernels_with<const AVX2: bool>(pair: Pair, k: f64, acc: &mut RingAcc) {
             }
         }
     };
+    let store = &acc.store;
     let rule = acc
         .rules
         .entry(key)
-        .or_insert_with(|| ThetaRule::new(&rule_points(key), n_max));
+        .or_insert_with(|| store.get(key, n_max));
     let c = Ctx {
         d2,
         four_rr0: 4.0 * rr0,
