@@ -466,7 +466,10 @@ fn ring_kernels_with<const AVX2: bool>(pair: Pair, k: f64, acc: &mut RingAcc) {
         &mut acc.fh_im,
         &mut acc.fh0,
     ] {
-        v.resize(m, 0.0);
+        // Only grown: the first m values are all written below before they are read.
+        if v.len() < m {
+            v.resize(m, 0.0);
+        }
     }
     let (fgr, fgi) = (&mut acc.fg_re[..m], &mut acc.fg_im[..m]);
     let (fhr, fhi) = (&mut acc.fh_re[..m], &mut acc.fh_im[..m]);
