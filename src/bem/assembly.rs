@@ -324,6 +324,30 @@ mod tests {
         }
     }
 
+    /// The AVX2 build of the row assembly gives the bits of the baseline build, for
+    /// collocated nodes (corners and smooth parts) and interior points, at low and high k.
+    #[test]
+    fn dispatched_rows_are_bit_identical_to_the_portable_build() {
+        let g =
+            Generator::closed(vec![[0.2, -0.1], [0.45, -0.1], [0.45, 0.1], [0.2, 0.1]]).unwrap();
+        let mesh = Mesh::new(&g, 0.03, 10f64.to_radians());
+        let (mut a, mut b) = (RingAcc::new(7), RingAcc::new(7));
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        for k in [2.0, 60.0] {
+            let fields = (0..mesh.nodes.len())
+                .step_by(5)
+                .map(|i| (mesh.nodes[i], Some(i)))
+                .chain([([0.3, 0.0], None), ([0.44, 0.09], None)]);
+            for (x, own) in fields {
+                let one = assemble_row(&mesh, x, own, k, &mut a);
+                let two = assemble_row_with(&mesh, x, own, k, &mut b);
+                assert_eq!(bits(&one.a), bits(&two.a), "k={k} {x:?}");
+                assert_eq!(bits(&one.b), bits(&two.b), "k={k} {x:?}");
+                assert_eq!(one.s0.to_bits(), two.s0.to_bits(), "k={k} {x:?}");
+            }
+        }
+    }
+
     /// The element rules at k L > 1.6 (4 and 5 Gauss points for the far elements): a
     /// sphere of radius 1 m (360-segment meridian) at ka = 25, 32, 40 with 3 and 2.2
     /// elements per wavelength (k L = 2.09 and 2.86) against the exact radiation efficiency

@@ -284,6 +284,32 @@ pub(crate) fn bessel_j(x: f64, out: &mut [f64]) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::bem::generator::Generator;
+
+    /// The Bessel table kept per distinct (sin phi, r) holds, for every direction and source
+    /// point, the bits of J_m(k r sin phi) evaluated for that pair; on a section with faces
+    /// of constant radius (a rectangle) the points share far fewer radii than they number.
+    #[test]
+    fn bessel_table_per_distinct_argument_gives_every_pair_its_own_bits() {
+        let g =
+            Generator::closed(vec![[0.2, -0.1], [0.45, -0.1], [0.45, 0.1], [0.2, 0.1]]).unwrap();
+        let mesh = Mesh::new(&g, 0.02, 10f64.to_radians());
+        let (k, n_max) = (40.0, 6);
+        let far = FarField::new(&mesh, k, n_max);
+        let width = n_max + 2;
+        assert!(far.radii < far.points.len() / 2, "{} radii", far.radii);
+        let mut direct = vec![0.0; width];
+        for (d, &(mu, _)) in far.mu.iter().enumerate() {
+            let sin_phi = (1.0 - mu * mu).max(0.0).sqrt();
+            for (q, sp) in far.points.iter().enumerate() {
+                bessel_j(k * sp.position[0] * sin_phi, &mut direct);
+                let at = (far.sine_of[d] * far.radii + far.radius_of[q]) * width;
+                for (m, (a, b)) in far.bessel[at..at + width].iter().zip(&direct).enumerate() {
+                    assert_eq!(a.to_bits(), b.to_bits(), "d={d} q={q} m={m}");
+                }
+            }
+        }
+    }
 
     #[test]
     fn bessel_matches_libm() {

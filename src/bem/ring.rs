@@ -887,6 +887,50 @@ mod tests {
         assert!(worst < 1e-15, "{worst:e}");
     }
 
+    /// Workspaces made from one store take the rules another has built (the same rule
+    /// objects, none built twice) and give the bits of a workspace with a store of its own.
+    #[test]
+    fn shared_rule_store_builds_each_rule_once_and_changes_no_bit() {
+        let n_max = 9;
+        let store = Arc::new(RuleStore::default());
+        let mut first = RingAcc::with_store(n_max, store.clone());
+        let mut second = RingAcc::with_store(n_max, store.clone());
+        let mut alone = RingAcc::new(n_max);
+        let pairs = [
+            ([0.3, 0.0], [0.45, 0.2], [0.6, 0.8]),
+            ([0.3, 0.0], [0.3001, 0.0002], [0.6, 0.8]),
+            ([0.3, 0.0125], [0.32, -0.0125], [0.0, -1.0]),
+            ([0.44, 0.06], [0.46, 0.0], [1.0, 0.0]),
+        ];
+        let built = |store: &RuleStore| store.rules.lock().unwrap().len();
+        let bits = |acc: &RingAcc| {
+            [&acc.g_re, &acc.g_im, &acc.h_re, &acc.h_im]
+                .iter()
+                .flat_map(|v| v.iter().map(|x| x.to_bits()))
+                .chain([acc.h0.to_bits()])
+                .collect::<Vec<_>>()
+        };
+        for k in [5.0, 60.0] {
+            for (x, y, ny) in pairs {
+                ring_kernels(Pair { x, y, ny }, k, &mut first);
+            }
+        }
+        let count = built(&store);
+        assert!(count >= 4, "{count} rules");
+        for k in [5.0, 60.0] {
+            for (x, y, ny) in pairs {
+                let pair = Pair { x, y, ny };
+                ring_kernels(pair, k, &mut second);
+                ring_kernels(pair, k, &mut alone);
+                assert_eq!(bits(&second), bits(&alone), "k={k} {x:?} {y:?}");
+            }
+        }
+        assert_eq!(built(&store), count, "a rule was built twice");
+        for (key, rule) in &second.rules {
+            assert!(Arc::ptr_eq(rule, &first.rules[key]), "{key:?} not shared");
+        }
+    }
+
     #[test]
     fn dispatched_kernels_are_bit_identical_to_the_portable_build() {
         // On a CPU with AVX2 `ring_kernels` runs the AVX2 build; it must give the same bits
