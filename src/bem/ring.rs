@@ -141,8 +141,11 @@ enum RuleKey {
 /// it: sharing changes no result, only how often a rule is built.
 #[derive(Debug, Default)]
 pub(crate) struct RuleStore {
-    rules: Mutex<HashMap<(RuleKey, usize), Arc<ThetaRule>, BuildHasherDefault<RuleHasher>>>,
+    rules: Mutex<RuleMap<(RuleKey, usize)>>,
 }
+
+/// Built rules by key, hashed by [`RuleHasher`].
+type RuleMap<K> = HashMap<K, Arc<ThetaRule>, BuildHasherDefault<RuleHasher>>;
 
 impl RuleStore {
     /// The rule `key` for harmonics 0..=`n_max`, built if no worker has built it yet.
@@ -172,7 +175,7 @@ pub(crate) struct RingAcc {
     fh0: Vec<f64>,
     /// The rules used so far (lookup only: the order of insertion does not matter), taken
     /// from `store` on first use.
-    rules: HashMap<RuleKey, Arc<ThetaRule>, BuildHasherDefault<RuleHasher>>,
+    rules: RuleMap<RuleKey>,
     store: Arc<RuleStore>,
     /// Whether the CPU has AVX2 (detected once, here, not at every pair).
     #[cfg(target_arch = "x86_64")]
