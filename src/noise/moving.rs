@@ -42,6 +42,7 @@ use super::radiators::{FIELD_STRIDE, Radiators, SAMPLE_SPACING_M};
 use crate::error::InvalidValue;
 use crate::track::TrackModel;
 use crate::track::assembly::RailPoint;
+use crate::track::banded_lu::BandProfile;
 use crate::track::receptance::solve_in_place;
 use faer::sparse::linalg::SupernodalThreshold;
 use faer::sparse::linalg::lu::{LuSymbolicParams, SymbolicLu, factorize_symbolic_lu};
@@ -1046,8 +1047,8 @@ struct Condensation<'a> {
     /// Couplings of the left boundary's two DOFs (i0, i0 + 1) and of the right's (i1 - 1,
     /// i1).
     couplings: [[Vec<(usize, usize)>; 2]; 2],
-    sym_full: SymbolicLu<usize>,
-    sym_zone: SymbolicLu<usize>,
+    full_solver: Factorisation,
+    zone_solver: Factorisation,
     /// The five unit loads on the track (column 0 at `fixed_x_m`, then the boundary DOFs).
     full_rhs: Mat<c64>,
     /// The P unit loads on the zone.
@@ -1074,14 +1075,8 @@ impl<'a> Condensation<'a> {
                 side_coupling(pattern, i1, (i0, i1), false),
             ],
         ];
-        let params = LuSymbolicParams {
-            supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SIMPLICIAL,
-            ..Default::default()
-        };
-        let sym_full = factorize_symbolic_lu(pattern, params)
-            .map_err(|e| singular(format!("symbolic LU of D(omega): {e:?}")))?;
-        let sym_zone = factorize_symbolic_lu(zone.pattern.as_ref(), params)
-            .map_err(|e| singular(format!("symbolic LU of the zone block: {e:?}")))?;
+        let full_solver = Factorisation::new(pattern, "D(omega)")?;
+        let zone_solver = Factorisation::new(zone.pattern.as_ref(), "the zone block")?;
         let mut full_rhs = Mat::<c64>::zeros(track.n_dof(), 5);
         let fixed = track.rail_point(fixed_x_m);
         for i in 0..4 {
@@ -1103,8 +1098,8 @@ impl<'a> Condensation<'a> {
             zone_dofs: (i0, i1),
             zone,
             couplings,
-            sym_full,
-            sym_zone,
+            full_solver,
+            zone_solver,
             full_rhs,
             zone_rhs,
         })
@@ -1124,25 +1119,79 @@ impl<'a> Condensation<'a> {
     fn solve(&self, f_hz: f64) -> Result<(Mat<c64>, Mat<c64>), NoiseError> {
         let vals = self.dynamic_stiffness(f_hz);
         let mut full = self.full_rhs.clone();
-        solve_in_place(
-            &self.sym_full,
-            SparseColMatRef::new(self.pattern, &vals),
-            &mut full,
-        )
-        .map_err(|e| singular(format!("D(omega) at {f_hz} Hz: {e}")))?;
+        self.full_solver
+            .solve(self.pattern, &vals, &mut full)
+            .map_err(|e| singular(format!("D(omega) at {f_hz} Hz: {e}")))?;
         let (i0, i1) = self.zone_dofs;
         let [left, right] = &self.couplings;
         let s_l = side_impedance(&vals, &full, left, i0, 1);
         let s_r = side_impedance(&vals, &full, right, i1 - 1, 3);
         let zv = self.zone.values(&vals, &s_l, &s_r);
         let mut zone = self.zone_rhs.clone();
-        solve_in_place(
-            &self.sym_zone,
-            SparseColMatRef::new(self.zone.pattern.as_ref(), &zv),
-            &mut zone,
-        )
-        .map_err(|e| singular(format!("condensed zone at {f_hz} Hz: {e}")))?;
+        self.zone_solver
+            .solve(self.zone.pattern.as_ref(), &zv, &mut zone)
+            .map_err(|e| singular(format!("condensed zone at {f_hz} Hz: {e}")))?;
         Ok((full, zone))
+    }
+}
+
+/// How a complex matrix of a fixed pattern is factorised at each frequency: the banded LU
+/// with partial pivoting of [`BandProfile`] when the pattern is banded (the track's DOFs run
+/// along the rail: O(n b^2) per factor, O(n b) per right-hand side), faer's simplicial sparse
+/// LU when the band would be mostly zeros ([`crate::track::banded_lu::MAX_BAND_FILL_RATIO`]).
+/// The analysis of the pattern is done once.
+enum Factorisation {
+    Band(BandProfile),
+    Sparse(SymbolicLu<usize>),
+}
+
+impl Factorisation {
+    /// The band profile of `pattern` or, if it has none, the symbolic sparse LU (`what`
+    /// names the matrix in errors).
+    fn new(pattern: SymbolicSparseColMatRef<'_, usize>, what: &str) -> Result<Self, NoiseError> {
+        match BandProfile::new(pattern) {
+            Ok(profile) => Ok(Self::Band(profile)),
+            Err(_) => Self::sparse(pattern, what),
+        }
+    }
+
+    /// The symbolic simplicial sparse LU of `pattern`.
+    fn sparse(pattern: SymbolicSparseColMatRef<'_, usize>, what: &str) -> Result<Self, NoiseError> {
+        let params = LuSymbolicParams {
+            supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SIMPLICIAL,
+            ..Default::default()
+        };
+        factorize_symbolic_lu(pattern, params)
+            .map(Self::Sparse)
+            .map_err(|e| singular(format!("symbolic LU of {what}: {e:?}")))
+    }
+
+    /// Factorise the matrix of `pattern` and `vals` and overwrite `rhs` with its inverse
+    /// applied to `rhs`; a zero or non-finite pivot, or a non-finite solution, is an error.
+    fn solve(
+        &self,
+        pattern: SymbolicSparseColMatRef<'_, usize>,
+        vals: &[c64],
+        rhs: &mut Mat<c64>,
+    ) -> Result<(), String> {
+        match self {
+            Self::Band(profile) => {
+                profile
+                    .factor(vals)
+                    .map_err(|e| e.to_string())?
+                    .solve_in_place(rhs);
+                if (0..rhs.ncols())
+                    .flat_map(|c| rhs.col_as_slice(c).iter())
+                    .any(|z| !z.re.is_finite() || !z.im.is_finite())
+                {
+                    return Err("non-finite solution (singular dynamic stiffness)".into());
+                }
+                Ok(())
+            }
+            Self::Sparse(symbolic) => {
+                solve_in_place(symbolic, SparseColMatRef::new(pattern, vals), rhs)
+            }
+        }
     }
 }
 
@@ -1196,5 +1245,50 @@ mod tests {
         assert_eq!(w, [0.0, 1.0, 0.0, 0.0]);
         assert!(nodes.weights(nodes.x_m[0]).is_none());
         assert!(LoadNodes::new(0.0, 0.0, -1.0, 1.0).is_err());
+    }
+
+    /// Largest |a - b| over the largest |b| of each column, the worst column.
+    fn relative_difference(a: &Mat<c64>, b: &Mat<c64>) -> f64 {
+        (0..b.ncols())
+            .map(|c| {
+                let scale = (0..b.nrows()).map(|i| b[(i, c)].norm()).fold(0.0, f64::max);
+                let diff = (0..b.nrows())
+                    .map(|i| (a[(i, c)] - b[(i, c)]).norm())
+                    .fold(0.0, f64::max);
+                diff / scale
+            })
+            .fold(0.0, f64::max)
+    }
+
+    #[test]
+    fn band_lu_responses_match_the_sparse_lu_route() {
+        // The default track, the load path of one wheel revolution and solve frequencies
+        // from 50 Hz to 5 kHz, through the pinned-pinned resonance (~1 kHz), by the banded
+        // LU (the default) and by faer's sparse LU: two backward-stable factorisations of
+        // the same matrices, whose solutions differ by about cond(D) times the round-off
+        // (measured: 4e-13 relative to each column's largest value; the bound 1e-10 leaves
+        // a factor 250 for other platforms' libm in the assembly and for other tracks).
+        let s = crate::scenario::Scenario::default();
+        let spec = crate::track::TrackSpec::new(s.rail.clone(), s.support.clone(), s.mesh.clone());
+        let track = TrackModel::new(&spec).unwrap();
+        let nodes = LoadNodes::new(0.013, 0.0825, -1.445, 1.445).unwrap();
+        let samples: Vec<f64> = (-40..=40).map(|i| 0.25 * i as f64).collect();
+        let geometry = MovingGeometry::new(&track, nodes, &samples).unwrap();
+        let band = Condensation::new(&track, &geometry, 0.013).unwrap();
+        assert!(matches!(band.full_solver, Factorisation::Band(_)));
+        assert!(matches!(band.zone_solver, Factorisation::Band(_)));
+        let mut sparse = Condensation::new(&track, &geometry, 0.013).unwrap();
+        sparse.full_solver = Factorisation::sparse(sparse.pattern, "D(omega)").unwrap();
+        sparse.zone_solver =
+            Factorisation::sparse(sparse.zone.pattern.as_ref(), "the zone block").unwrap();
+        let mut worst: f64 = 0.0;
+        for f in [50.0, 315.0, 900.0, 1000.0, 1100.0, 2500.0, 5000.0] {
+            let (full_b, zone_b) = band.solve(f).unwrap();
+            let (full_s, zone_s) = sparse.solve(f).unwrap();
+            worst = worst
+                .max(relative_difference(&full_b, &full_s))
+                .max(relative_difference(&zone_b, &zone_s));
+        }
+        assert!(worst < 1e-10, "{worst:e}");
     }
 }

@@ -5,6 +5,7 @@
 pub mod analytic;
 pub mod assembly;
 pub mod banded;
+pub mod banded_lu;
 pub mod cache;
 pub mod decay;
 pub mod element;
