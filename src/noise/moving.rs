@@ -31,8 +31,8 @@
 //! nodes (static condensation, exact) and solves the small zone system for the P load nodes;
 //! the field beside the path is kept as two basis values per point.
 //!
-//! Cost per solve frequency: one LU of the whole track with five substitutions, one LU of the
-//! zone (~425 DOFs) with P substitutions, nine DFTs of the rail samples and P short FFT
+//! Cost per solve frequency: one banded LU of the whole track with five substitutions, one of
+//! the zone (472 DOFs on the default) with P substitutions, nine DFTs of the rail samples and P short FFT
 //! convolutions (the wavenumber form of the zone fields as a Toeplitz form); per model P real
 //! FFTs of the window and the cross-spectral weights.
 
@@ -910,13 +910,14 @@ fn minus_y_x_inv(y: Mat2, x: Mat2) -> Mat2 {
 /// For each frequency (in parallel), the responses the moving load needs, by static
 /// condensation of the two sides of the load region:
 ///
-/// 1. one sparse LU of the whole track's D(omega) and five solves: a unit force at
+/// 1. one LU of the whole track's D(omega) (banded with partial pivoting,
+///    [`crate::track::banded_lu`]) and five solves: a unit force at
 ///    `fixed_x_m` (the fixed-load route) and unit forces on the deflection and rotation DOFs
 ///    of n_L and of n_R (the basis of each side);
 /// 2. each side's impedance at its boundary node, S = D_bs D_ss^{-1} D_sb (2 x 2), from the
 ///    two basis solutions u: D_bs u_s = -S u_b, so S = -Y X^{-1} with Y = `D_bs [u_s]` and
 ///    X = `[u_b]`;
-/// 3. the zone system D_zz - S_L - S_R (a few hundred DOFs, its own sparse LU) solved for
+/// 3. the zone system D_zz - S_L - S_R (a few hundred DOFs, its own banded LU) solved for
 ///    the P load nodes.
 ///
 /// `reduce(f, full, zone)` gets the n_dof x 5 full solutions and the zone DOFs x P ones.
