@@ -51,7 +51,7 @@ impl CacheKind {
             Self::TrackModes => 3,
             Self::WheelModes => 2,
             Self::WheelRadiation => 3,
-            Self::NoiseStage => 1,
+            Self::NoiseStage => 2,
         }
     }
 

@@ -214,7 +214,13 @@ fn a_damaged_or_foreign_file_is_recomputed_and_replaced() {
     replaced_because(&good[..20], "truncated file");
     let mut old = good.clone();
     old[8..12].copy_from_slice(&0u32.to_le_bytes());
-    replaced_because(&old, "format version 0, expected 1");
+    replaced_because(
+        &old,
+        &format!(
+            "format version 0, expected {}",
+            CacheKind::NoiseStage.format_version()
+        ),
+    );
     // The file of another spec under this spec's name.
     let mut wider = spec.clone();
     wider.params.band_max_hz = 1250.0;

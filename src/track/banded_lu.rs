@@ -4,12 +4,14 @@
 //! The scheme is LAPACK's zgbtrf / zgbtrs (Golub & Van Loan, *Matrix Computations*, 4th ed.,
 //! section 4.3.5): at step k the pivot is the largest entry of column k among the rows that
 //! can hold a nonzero there, the two rows are exchanged from column k to the end of the band,
-//! the multipliers stay in place (L is kept as the product of the steps' interchanges and
+//! the multipliers are kept per column (L as the product of the steps' interchanges and
 //! eliminations, not row-permuted), and the upper band grows by the lower band's width. The
 //! band is taken per column rather than uniform: the track's DOFs run along the rail, and
 //! only the DOFs under a pad in the fine zone couple over 22 DOFs (the half sleeper to the
-//! pad's nodes), the rest over 2 to 8, so a uniform band would cost ten times the work. With
-//! f(i) and g(i) the first and last columns of row i,
+//! pad's nodes), the rest over 2 to 8, so a uniform band (kl = ku = 22, 44 above the diagonal
+//! after the exchanges) would cost n kl (kl + ku) = 3.7e6 complex multiply-adds per factor of
+//! the default field track, most of them on zeros. With f(i) and g(i) the first and last
+//! columns of row i,
 //!
 //! ```text
 //! R(k) = max { i : f(i) <= k }        (the last row that can hold a nonzero in column k)
@@ -29,8 +31,8 @@ use faer::{Mat, c64};
 
 /// Largest ratio of the band's storage to the pattern's nonzeros (plus its dimension) for
 /// which [`BandProfile::new`] accepts a pattern: beyond it most of the band is zeros and a
-/// sparse LU with a fill-reducing ordering is the better tool (the track's dynamic stiffness
-/// is at 2.3 on the default scenario).
+/// sparse LU with a fill-reducing ordering is the better tool (the field track's dynamic
+/// stiffness is at 1.4 on the default scenario, its zone block at 1.8).
 pub const MAX_BAND_FILL_RATIO: f64 = 32.0;
 
 /// The band of a sparsity pattern and where each of its values goes in band storage: made
@@ -399,7 +401,11 @@ impl BandedLu<'_> {
             self.substitute::<Sse2>(&mut x, m);
         }
         #[cfg(not(target_arch = "x86_64"))]
-        self.substitute::<Portable>(&mut x, m);
+        {
+            // One form off x86-64: `avx` is always false there.
+            debug_assert!(!self.avx);
+            self.substitute::<Portable>(&mut x, m);
+        }
         for c in 0..m {
             let col = rhs.col_as_slice_mut(c);
             for (z, row) in col.iter_mut().zip(x.chunks_exact(m)) {
