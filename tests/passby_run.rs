@@ -169,7 +169,7 @@ fn sel_at_step(models: Vec<ContactModel>, time_step_s: f64) -> Vec<f64> {
 #[test]
 fn the_hertz_pass_by_converges_in_the_time_step() {
     // Default scenario, Hertz model, dt = 20 us and 10 us: L_AE within 0.02 dB (measured
-    // 88.3200 vs 88.3164 dB, 0.0036 dB).
+    // 90.9186 vs 90.9150 dB, 0.0036 dB).
     let a = sel_at_step(vec![ContactModel::Hertz], 2e-5);
     let b = sel_at_step(vec![ContactModel::Hertz], 1e-5);
     println!("Hertz L_AE: dt 20 us {:.3} dB, 10 us {:.3} dB", a[0], b[0]);
@@ -177,10 +177,8 @@ fn the_hertz_pass_by_converges_in_the_time_step() {
 }
 
 #[test]
-#[ignore = "both models at half the time step: 37 s on the 2-core VM, over the 20 s budget of a \
-            default test (the Hertz model alone runs above); docs/verification.md, Impact noise"]
 fn the_default_pass_by_converges_in_the_time_step() {
-    // Measured: 88.3200 / 88.3164 dB (Hertz), 90.1848 / 90.1792 dB (non-Hertz, 0.0056 dB).
+    // Measured: 90.9186 / 90.9150 dB (Hertz), 92.7835 / 92.7779 dB (non-Hertz, 0.0056 dB).
     let a = sel_at_step(vec![ContactModel::Hertz, ContactModel::NonHertz], 2e-5);
     let b = sel_at_step(vec![ContactModel::Hertz, ContactModel::NonHertz], 1e-5);
     println!("L_AE (Hertz, non-Hertz): dt 20 us {a:?}, 10 us {b:?}");
