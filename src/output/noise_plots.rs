@@ -6,7 +6,8 @@
 //!   the same three columns `baseline_<model>_...` of the rolling-noise baseline;
 //! - `sound_power.png/.svg`: those band levels, one panel per model: the track total, the
 //!   rail, the sleepers, with the flexible wheel the wheel and the total (wheel + track), and
-//!   the baseline's track (and total), the overall A-weighted levels in the legend;
+//!   the baseline's track (and total), the overall A-weighted levels in the legend; the title
+//!   says what is counted (one rail with its half sleepers, and one wheel when it is drawn);
 //! - `vibration_field.png`: the rail velocity level (dB re 1e-9 m/s) against position along
 //!   the rail and band, as a colour map, one panel per model: where the track radiates.
 
@@ -116,11 +117,15 @@ pub fn sound_power_charts(
                 );
             }
         }
+        // The track's powers are one rail's with its half sleepers; the flexible wheel's, when
+        // drawn, one wheel's (docs/wheel-noise.md, section 3).
+        let counted = if r.wheel_db().is_some() {
+            "one wheel and one rail with its half sleepers"
+        } else {
+            "one rail and its half sleepers"
+        };
         charts.push(LineChart {
-            title: format!(
-                "Sound power, one rail and its half sleepers, {}",
-                model_label(name)
-            ),
+            title: format!("Sound power, {counted}, {}", model_label(name)),
             subtitle: format!("{case}; averaged over one wheel revolution"),
             x: Axis::log("One-third-octave band centre frequency (Hz)")
                 .with_range(lo.lower_edge_hz(), hi.upper_edge_hz())
