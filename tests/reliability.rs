@@ -132,6 +132,7 @@ fn fine_contact_grid_is_refused_by_its_elements() {
     // docs/benchmarks.md) to within the two-element margins' rounding.
     let s = Scenario::default();
     let n = s.check_contact_size(a, b).unwrap();
+    eprintln!("default contact grid estimate: {n} elements");
     assert!((700.0..=850.0).contains(&n), "{n}");
 }
 

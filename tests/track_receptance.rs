@@ -48,6 +48,9 @@ fn static_stiffness_vs_beam_on_elastic_foundation() {
         + t.bubble_flexibility_m_per_n(OVER_SLEEPER);
     let boef = analytic::boef_static_flexibility_m_per_n(&s.rail, &s.support);
     let cont = analytic::continuous_track_receptance(&s.rail, &s.support, 0.0).re;
+    eprintln!(
+        "static flexibility: sleeper {sl:.4e}, mid-span {mid:.4e}, continuous {cont:.4e}, BOEF {boef:.4e} m/N"
+    );
     assert!(
         sl < cont && cont < mid,
         "sleeper {sl:e} cont {cont:e} mid {mid:e}"
@@ -81,14 +84,17 @@ fn low_frequency_receptance_vs_continuous_support() {
         .iter()
         .map(|&x| analytic::continuous_track_receptance(&s.rail, &s.support, x).norm())
         .collect();
+    let mut worst = 0.0f64;
     for (i, &fi) in f.iter().enumerate() {
         for (j, loc) in ["mid-span", "sleeper"].iter().enumerate() {
             let dev = r[i][j].norm() / cont[i] - 1.0;
+            worst = worst.max(dev.abs());
             assert!(dev.abs() < 0.05, "{loc} at {fi} Hz: {dev:+.3}");
         }
     }
     let fc = f[argmax(&cont)];
     let fm = f[argmax(&r.iter().map(|v| v[0].norm()).collect::<Vec<_>>())];
+    eprintln!("50-130 Hz: worst deviation {worst:.4}; resonance FE {fm} Hz, continuous {fc} Hz");
     assert!(
         (fm / fc - 1.0).abs() < 0.01 && (fc - 72.0).abs() < 3.0,
         "FE {fm} Hz, continuous {fc} Hz"
@@ -106,6 +112,7 @@ fn sleeper_antiresonance() {
     let neg: Vec<f64> = r.iter().map(|v| -v[0].norm()).collect();
     let fmin = f[argmax(&neg)];
     let est = analytic::sleeper_antiresonance_hz(&s.support);
+    eprintln!("sleeper anti-resonance {fmin} Hz vs {est:.1} Hz");
     assert!((fmin / est - 1.0).abs() < 0.02, "{fmin} vs {est}");
 }
 
@@ -125,6 +132,7 @@ fn pinned_pinned_resonance() {
     let peak = |r: &Vec<Vec<c64>>| f[argmax(&r.iter().map(|v| v[0].norm()).collect::<Vec<_>>())];
     let (fp, fs) = (peak(&point), peak(&spread));
     let ft = analytic::pinned_pinned_frequency_timoshenko_hz(&s.rail, 0.66);
+    eprintln!("pinned-pinned: point supports {fp} Hz, spread pad {fs} Hz, Timoshenko {ft:.1} Hz");
     assert!(
         (fp / ft - 1.0).abs() < 0.01,
         "point supports {fp} Hz vs Timoshenko {ft} Hz"
@@ -194,6 +202,10 @@ fn mesh_convergence() {
             assert!(d < 5e-3, "{} Hz point {j}: {d:.2e}", f[i]);
         }
     }
+    eprintln!(
+        "mesh halved: p-p peak {fp0:.1} vs {fp1:.1} Hz, height ratio {:.4}",
+        h0 / h1
+    );
     assert!((fp0 / fp1 - 1.0).abs() < 2e-3, "peak {fp0} vs {fp1} Hz");
     assert!((h0 / h1 - 1.0).abs() < 0.03, "peak height {h0:e} vs {h1:e}");
     for (b, (x, y)) in b0.iter().zip(&b1).enumerate() {
@@ -235,6 +247,10 @@ fn track_length_convergence() {
     }
     let (fp60, h60) = pinned_pinned_peak(&scenario(60, true));
     let (fp100, h100) = pinned_pinned_peak(&scenario(100, true));
+    eprintln!(
+        "60 vs 100 bays: p-p peak {fp60:.1} vs {fp100:.1} Hz, height ratio {:.4}",
+        h60 / h100
+    );
     assert!(
         (fp60 / fp100 - 1.0).abs() < 3e-3,
         "peak {fp60} vs {fp100} Hz"
@@ -257,6 +273,7 @@ fn track_length_convergence() {
         &band_levels(&scenario(60, false)),
         &band_levels(&scenario(100, false)),
     );
+    eprintln!("band levels 60 vs 100 bays: absorbing {absorbed:.3} dB, plain {plain:.3} dB");
     assert!(
         absorbed < 0.3,
         "band levels 60 vs 100 bays: {absorbed:.2} dB"
