@@ -63,6 +63,10 @@ fn formula1_returns_the_rate_of_an_exponential_field() {
         for dr in [0.5, 1.0, 2.0, 4.0, 8.0] {
             let ms: Vec<f64> = x.iter().map(|&x| 10f64.powf(-dr * x / 10.0)).collect();
             let got = en15461_decay_rate_db_per_m(&x, &ms);
+            eprintln!(
+                "L {spacing} m, DR {dr} dB/m: Formula 1 {:+.4} %",
+                100.0 * (got / dr - 1.0)
+            );
             assert!((got / dr - 1.0).abs() < 0.01, "L {spacing}, DR {dr}: {got}");
         }
         let flat = vec![1.0; x.len()];
@@ -123,6 +127,12 @@ fn band_values_are_converged_in_frequency_resolution() {
         decay::floquet_decay_rates(&bay, &edges(), 2 * DECAY_POINTS_PER_BAND).unwrap();
     for (b, band) in bands().iter().enumerate() {
         let (a, c) = (base.fe.decay_db_per_m[b], fine.decay_db_per_m[b]);
+        eprintln!(
+            "{:.0} Hz: 64 vs 32 per band: FE {:+.3} %, Floquet {:+.3} %",
+            band.0,
+            100.0 * (c / a - 1.0),
+            100.0 * (fine_floquet[b] / base.floquet_db_per_m[b] - 1.0)
+        );
         assert!((c / a - 1.0).abs() < 0.02, "FE band {}: {a} vs {c}", band.0);
         let (a, c) = (base.floquet_db_per_m[b], fine_floquet[b]);
         assert!(
@@ -168,6 +178,12 @@ fn formula1_of_a_band_of_waves_is_the_energy_weighted_harmonic_mean() {
             band.0
         );
         let unweighted = DECAY_POINTS_PER_BAND as f64 / inverse_sum;
+        eprintln!(
+            "{:.0} Hz: Formula 1 vs weighted mean {:+.3} %, unweighted vs weighted {:+.2} %",
+            band.0,
+            100.0 * (got / weighted - 1.0),
+            100.0 * (unweighted / weighted - 1.0)
+        );
         if (band.0 - 2512.0).abs() < 5.0 {
             assert!(
                 (unweighted / weighted - 1.0).abs() > 0.05,
@@ -192,6 +208,11 @@ fn fe_formula1_is_formula1_on_the_infinite_periodic_track() {
             .unwrap();
     for (b, band) in bands().iter().enumerate() {
         let (fe, inf) = (r.fe.decay_db_per_m[b], exact[b]);
+        eprintln!(
+            "{:.0} Hz: FE vs infinite track {:+.3} %",
+            band.0,
+            100.0 * (fe / inf - 1.0)
+        );
         assert!(
             (fe / inf - 1.0).abs() < 0.025,
             "{} Hz: FE {fe} vs infinite track {inf}",
@@ -220,6 +241,12 @@ fn columns_agree_where_one_wave_dominates() {
     for (b, band) in bands().iter().enumerate() {
         let (fe, fl) = (r.fe.decay_db_per_m[b], r.floquet_db_per_m[b]);
         let rel = fe / fl - 1.0;
+        eprintln!(
+            "{:.0} Hz: FE vs Floquet {:+.2} %, infinite track vs Floquet {:+.2} %",
+            band.0,
+            100.0 * rel,
+            100.0 * (exact[b] / fl - 1.0)
+        );
         if band.0 > 3000.0 {
             assert!(rel.abs() < 0.05, "{} Hz: FE {fe} vs Floquet {fl}", band.0);
         } else if band.0 > 1900.0 {
