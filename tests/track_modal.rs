@@ -93,17 +93,22 @@ fn modal_receptance_matches_direct() {
     for fc in [10_000.0, 20_000.0] {
         s.modes.max_frequency_hz = fc;
         let basis = ModalBasis::compute(&track, s.modes.max_frequency_hz).expect("modes");
+        let mut worst_at = vec![0.0f64; freqs.len()];
         for x in [0.0, 0.33, 0.1] {
             let direct = receptance_direct(&track, x, &freqs).expect("direct");
             for (i, &f) in freqs.iter().enumerate() {
                 let modal = basis.receptance(&track, x, x, f);
                 let err = (modal - direct[i]).norm() / direct[i].norm();
+                worst_at[i] = worst_at[i].max(err);
                 let tol = 0.3 * (f / fc).powi(2) + 1e-4;
                 assert!(
                     err < tol,
                     "f_c {fc}, x = {x}, {f:.0} Hz: relative error {err:.2e}"
                 );
             }
+        }
+        for (f, e) in freqs.iter().zip(&worst_at) {
+            eprintln!("f_c {fc} Hz, {f:.0} Hz: modal vs direct {e:.2e}");
         }
     }
     let basis = ModalBasis::compute(&track, s.modes.max_frequency_hz).expect("modes");
@@ -189,10 +194,12 @@ fn mirror_split_agrees_with_the_whole_track() {
         .zip(&lw)
         .map(|(a, b)| (a - b).norm() / b.norm())
         .fold(0.0, f64::max);
+    eprintln!("split vs whole: eigenvalues {worst:.2e} relative");
     assert!(worst < 1e-9, "eigenvalues differ by {worst:.2e} relative");
     let freqs: Vec<f64> = (0..30)
         .map(|i| 50.0 * 100f64.powf(i as f64 / 29.0))
         .collect();
+    let mut worst_receptance = 0.0f64;
     for x in [0.0, 0.33, 0.1] {
         for &f in &freqs {
             let (a, b) = (
@@ -200,6 +207,7 @@ fn mirror_split_agrees_with_the_whole_track() {
                 whole.receptance(&track, x, x, f),
             );
             let d = (a - b).norm() / b.norm();
+            worst_receptance = worst_receptance.max(d);
             assert!(
                 d < 1e-8,
                 "x = {x}, {f:.0} Hz: receptances differ by {d:.2e}"
@@ -211,7 +219,9 @@ fn mirror_split_agrees_with_the_whole_track() {
     let norm = |p: faer::MatRef<'_, c64>, k: usize| {
         (0..n).map(|i| p[(i, k)].norm_sqr()).sum::<f64>().sqrt()
     };
+    eprintln!("split vs whole: receptance {worst_receptance:.2e} relative");
     let mut compared = 0;
+    let mut worst_shape = 0.0f64;
     for k in 0..split.n_modes() {
         let lk = split.eigenvalues()[k];
         // Exact parity of the split modes.
@@ -252,8 +262,13 @@ fn mirror_split_agrees_with_the_whole_track() {
         }
         let d = dp.min(dm).sqrt() / scale;
         assert!(d < 1e-7, "mode {k} ({lk}): shapes differ by {d:.2e}");
+        worst_shape = worst_shape.max(d);
         compared += 1;
     }
+    eprintln!(
+        "split vs whole: shapes of {compared} isolated modes of {} within {worst_shape:.2e}",
+        split.n_modes()
+    );
     assert!(
         compared > split.n_modes() / 2,
         "only {compared} isolated modes compared"
