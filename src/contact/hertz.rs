@@ -347,6 +347,15 @@ mod tests {
         let h = paper_case();
         let f = 33.0e3;
         let (a, b) = h.semi_axes_m(f);
+        eprintln!(
+            "C_H {:.5e} N/m^1.5, delta {:.2} um, a x b {:.3} x {:.3} mm, p0 {:.1} MPa, k {:.4e} N/m",
+            h.c_h_n_per_m1_5,
+            1e6 * h.approach_m(f),
+            1e3 * a,
+            1e3 * b,
+            1e-6 * h.peak_pressure_pa(f),
+            h.stiffness_n_per_m(f)
+        );
         assert!(
             rel(h.c_h_n_per_m1_5, 9.41e10) < 1e-3,
             "C_H {}",

@@ -298,6 +298,10 @@ fn rigid_track_loss_of_contact_speed() {
     // compared (1 % of F0; measured 0.15 %) and the minimum must stay positive.
     let (min, mean) = entry(0.9 * v_c);
     let quasi_static = 33e3 * (1.0 - 0.81);
+    eprintln!(
+        "0.9 V_c: mean force over the entry {mean:.1} N, quasi-static {quasi_static:.1} N ({:.3} % of F0)",
+        100.0 * (mean - quasi_static) / 33e3
+    );
     assert!(min > 0.0, "contact lost over the entry at 0.9 V_c");
     assert!(
         (mean - quasi_static).abs() < 0.01 * 33e3,

@@ -513,6 +513,7 @@ mod tests {
         let h = crate::scenario::MeshConfig::default().coarse_element_length_m;
         for f in [250.0, 500.0, 1000.0, 2000.0] {
             let (coarse, fine) = (error_at(h, f), error_at(0.5 * h, f));
+            eprintln!("{f} Hz: Floquet vs Timoshenko decay {coarse:.2e}, half elements {fine:.2e}");
             assert!(coarse < 0.015, "{f} Hz: error {coarse}");
             assert!(fine < coarse / 3.0, "{f} Hz: error {coarse} -> {fine}");
         }
@@ -566,6 +567,11 @@ mod tests {
             let r = bay.forced_response(f).unwrap();
             let w0 = r.deflection_m_per_n(0.0, Waves::Both).norm();
             let share = r.least_attenuated_deflection_m_per_n().norm_sqr() / (w0 * w0);
+            eprintln!(
+                "{f} Hz: |w(0)| {:.2e}, propagating share {share:.3} ({:.2e})",
+                (w0 / want - 1.0).abs(),
+                (share / want_share - 1.0).abs()
+            );
             assert!(
                 (w0 / want - 1.0).abs() < 0.005,
                 "{f} Hz: |w(0)| {w0} vs {want}"
