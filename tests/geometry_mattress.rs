@@ -68,6 +68,7 @@ fn long_wavelengths_pass_unchanged() {
     // Harmonic 10: wavelength 0.289 m, k a = 0.108: sin(ka)/(ka) = 0.998; 10 um amplitude.
     // Tolerance 0.5 %: (ka)^2/6 = 0.19 % attenuation plus non-linear terms O(A/delta0)^2.
     let ratio = transfer(10e-6, 10);
+    eprintln!("long wave: ratio {ratio:.5}");
     assert!((ratio - 1.0).abs() < 5e-3, "ratio {ratio}");
 }
 
@@ -83,6 +84,10 @@ fn short_wavelengths_follow_the_linearised_filter() {
         let ka = 2.0 * PI * n as f64 / C * A;
         let expected = ka.sin() / ka;
         let ratio = transfer(delta0 / 1000.0, n);
+        eprintln!(
+            "ka = {ka:.3}: ratio - sin(ka)/ka = {:+.2e}",
+            ratio - expected
+        );
         assert!(
             (ratio - expected).abs() < 0.01,
             "n = {n}, ka = {ka:.3}: ratio {ratio:.4} vs sin(ka)/ka = {expected:.4}"

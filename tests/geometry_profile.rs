@@ -37,6 +37,7 @@ fn fresh_flat_at_rotation_phi_matches_the_chord_formula() {
     let theta0 = (l / (2.0 * R)).asin();
     let (xs, ys) = grid();
     let mut out = vec![0.0; xs.len() * ys.len()];
+    let mut worst = 0.0f64;
     for phi in [0.0, 0.01, -0.02, 0.04, -0.05, 0.07] {
         // Flat centre at polar angle phi (towards +x) from the bottom: the wheel point at the
         // nominal contact point is at arc s_c = centre - R phi.
@@ -49,6 +50,7 @@ fn fresh_flat_at_rotation_phi_matches_the_chord_formula() {
                 let rail = RC - (RC * RC - y * y).sqrt();
                 let exact = circle.max(chord) + rail;
                 let h = out[iy * xs.len() + ix];
+                worst = worst.max((h - exact).abs());
                 // Tolerance 1e-11 m: the fixed-point plus secant solution for the polar angle
                 // of the surface point leaves < 1e-12 m here (one step alone: ~2e-9 m).
                 assert!(
@@ -63,6 +65,7 @@ fn fresh_flat_at_rotation_phi_matches_the_chord_formula() {
             }
         }
     }
+    eprintln!("rotated fresh flat vs chord formula: {worst:.1e} m");
 }
 
 #[test]

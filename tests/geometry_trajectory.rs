@@ -45,6 +45,7 @@ fn fresh_flat_trajectory_is_the_rocking_parabola() {
         };
         worst = worst.max((z.values_m()[i] - exact).abs());
     }
+    eprintln!("fresh flat trajectory: max error {worst:.3e} m (bound {tol:.3e} m)");
     assert!(worst < tol, "max error {worst} m > {tol} m");
     // Depth at the middle: the whole depth R - sqrt(R^2 - L^2/4) (the chord lies on the rail).
     let depth = R - (R * R - l * l / 4.0).sqrt();
@@ -59,6 +60,10 @@ fn fresh_flat_trajectory_is_the_rocking_parabola() {
     let right = (-5.0 * zs(h) + 8.0 * zs(2 * h) - 3.0 * zs(3 * h)) / hh;
     let left = -(-5.0 * zs(-h) + 8.0 * zs(-2 * h) - 3.0 * zs(-3 * h)) / hh;
     let jump = right - left;
+    eprintln!(
+        "slope jump vs L/R: {:+.3} %",
+        100.0 * (jump / (l / R) - 1.0)
+    );
     assert!(
         (jump - l / R).abs() < 2e-3 * l / R,
         "slope jump {jump} vs L/R = {}",
@@ -173,6 +178,10 @@ fn rounded_flat_deeper_than_the_bridging_depth_is_bridged_at_its_bottom() {
         R * m * m / 2.0
     };
     let (z, r) = at_centre(d);
+    eprintln!(
+        "0.8 x bridging depth: {:.2e} m above the bottom (corner {corner:.2e} m)",
+        z - r
+    );
     assert!(
         (z - r).abs() < 1.5 * corner,
         "not reaching the bottom: {z} vs {r}"
@@ -180,5 +189,6 @@ fn rounded_flat_deeper_than_the_bridging_depth_is_bridged_at_its_bottom() {
     // Above it the wheel rests on two points beside the bottom: for d = 1.2 d_bridge the
     // quartic expansion of the cosine predicts a lift of ~27 um; require > 10 um.
     let (z, r) = at_centre(1.2 * d_bridge);
+    eprintln!("1.2 x bridging depth: lift {:.2e} m", z - r);
     assert!(z - r > 10e-6, "bottom not bridged: lift {}", z - r);
 }
