@@ -196,18 +196,27 @@ fn mesh_convergence() {
     let fine = sweep(&s, &[MID, OVER_SLEEPER], &f);
     let (fp1, h1) = pinned_pinned_peak(&s);
     let b1 = band_levels(&s);
+    let mut worst = 0.0f64;
     for i in 0..f.len() {
         for j in 0..2 {
             let d = (fine[i][j] - base[i][j]).norm() / fine[i][j].norm();
+            worst = worst.max(d);
             assert!(d < 5e-3, "{} Hz point {j}: {d:.2e}", f[i]);
         }
     }
+    eprintln!("mesh halved: pointwise below 700 Hz {worst:.2e}");
     eprintln!(
         "mesh halved: p-p peak {fp0:.1} vs {fp1:.1} Hz, height ratio {:.4}",
         h0 / h1
     );
     assert!((fp0 / fp1 - 1.0).abs() < 2e-3, "peak {fp0} vs {fp1} Hz");
     assert!((h0 / h1 - 1.0).abs() < 0.03, "peak height {h0:e} vs {h1:e}");
+    let worst_band = b0
+        .iter()
+        .zip(&b1)
+        .map(|(x, y)| (x[0] - y[0]).abs().max((x[1] - y[1]).abs()))
+        .fold(0.0, f64::max);
+    eprintln!("mesh halved: band levels {worst_band:.3} dB");
     for (b, (x, y)) in b0.iter().zip(&b1).enumerate() {
         for j in 0..2 {
             assert!(
@@ -241,10 +250,13 @@ fn track_length_convergence() {
     };
     let long = sweep(&scenario(100, true), &[MID], &f);
     let base = sweep(&scenario(60, true), &[MID], &f);
+    let mut worst = 0.0f64;
     for i in 0..f.len() {
         let d = (base[i][0] - long[i][0]).norm() / long[i][0].norm();
+        worst = worst.max(d);
         assert!(d < 0.01, "{:.0} Hz: 60 vs 100 bays differ by {d:.4}", f[i]);
     }
+    eprintln!("60 vs 100 bays: pointwise below 600 Hz {worst:.2e}");
     let (fp60, h60) = pinned_pinned_peak(&scenario(60, true));
     let (fp100, h100) = pinned_pinned_peak(&scenario(100, true));
     eprintln!(
