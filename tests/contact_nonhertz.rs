@@ -249,6 +249,10 @@ fn repeated_solve_on_the_same_h_is_cheap_and_equals_cold() {
         1e-8,
     );
     assert!(second.force_n > first.force_n);
+    eprintln!(
+        "repeated solve: {} iterations, cold {}",
+        second.iterations, reference.iterations
+    );
     assert!(
         2 * second.iterations < reference.iterations,
         "warm {} cold {} iterations",
@@ -588,6 +592,7 @@ fn flat_edge_force_error_over_kink_positions() {
         }
         if approach == 20e-6 {
             let unrefined = envelope(0.5e-3, 1);
+            eprintln!("20 um, unrefined 0.5 mm: largest error {unrefined:.4}");
             assert!(unrefined > 0.03, "unrefined 0.5 mm: {unrefined}");
         }
         if approach == 100e-6 {
