@@ -32,6 +32,7 @@ fn bubble_flexibility_makes_between_node_load_exact() {
     let bubble = between.bubble_flexibility_m_per_n(0.0);
     let err_nodal = (nodal / w_node - 1.0).abs();
     let err_bubble = ((nodal + bubble) / w_node - 1.0).abs();
+    eprintln!("load between nodes: nodal {err_nodal:.2e}, with the bubble {err_bubble:.1e}");
     assert!(
         err_nodal > 1e-3,
         "nodal interpolation error {err_nodal:.2e}"
