@@ -228,7 +228,7 @@ fn zero_force_below_touch_and_warm_equals_cold() {
 /// second solve on the same h at an approach 1e-4 larger starts from the previous pressure
 /// and its known displacement A p (no FFT product before the first iteration) and equals a
 /// cold solve to 1e-8 (both converge to a 1e-10 residual); being a small correction it needs
-/// fewer CG iterations than a cold solve (measured 6 against 15 at tolerance 1e-10, the
+/// fewer CG iterations than a cold solve (measured 5 against 18 at tolerance 1e-10, the
 /// correction being 1e-4 of the gap scale).
 #[test]
 fn repeated_solve_on_the_same_h_is_cheap_and_equals_cold() {
@@ -563,9 +563,9 @@ fn flat_edge_force_error_over_kink_positions() {
     };
     let positions: Vec<f64> = (0..20).map(|k| -0.5 + 0.05 * k as f64).collect();
     for (approach, measured_coarse, measured_fine) in [
-        (20e-6, 0.0079, 0.0025),
+        (20e-6, 0.0079, 0.0024),
         (50e-6, 0.0033, 0.0017),
-        (100e-6, 0.0021, 0.0020),
+        (100e-6, 0.0021, 0.0019),
     ] {
         let reference = [0.0, 0.25, 0.5, 0.75]
             .iter()

@@ -85,7 +85,7 @@ fn a_sinusoidal_rail_roughness_gives_the_linear_force() {
     // force at f0 by well under 0.1 %; the tolerance, 1 %, covers that, the receptance's
     // variation over the bay (the point value at 1/16 bay gives 0.6 % more) and the run-in
     // transient. Wavelength 0.18 m, 16 times the patch: no contact filter for the non-Hertz
-    // model either. Measured: Hertz +0.08 %, non-Hertz -0.4 %.
+    // model either. Measured: Hertz +0.35 %, non-Hertz -0.14 %.
     let p = Prepared::new(smooth(), &common::modal_cache()).unwrap();
     let s = p.scenario();
     let layout = p.layout();

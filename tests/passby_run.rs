@@ -169,7 +169,7 @@ fn sel_at_step(models: Vec<ContactModel>, time_step_s: f64) -> Vec<f64> {
 #[test]
 fn the_hertz_pass_by_converges_in_the_time_step() {
     // Default scenario, Hertz model, dt = 20 us and 10 us: L_AE within 0.02 dB (measured
-    // 90.9186 vs 90.9150 dB, 0.0036 dB).
+    // 90.918 vs 90.914 dB, 0.0036 dB).
     let a = sel_at_step(vec![ContactModel::Hertz], 2e-5);
     let b = sel_at_step(vec![ContactModel::Hertz], 1e-5);
     println!("Hertz L_AE: dt 20 us {:.3} dB, 10 us {:.3} dB", a[0], b[0]);

@@ -53,7 +53,7 @@ fn formula1_on_a_uniform_grid_is_the_geometric_series() {
 /// On the 29-position grid an exactly exponential field returns its rate within the grid's
 /// quadrature error: the midpoint error (a h)^2 / 24 of the 2-, 4- and 6-bay stretches weighted
 /// by the energy they hold, plus the truncation e^{-a x_max}; both stay below 1 % for
-/// 0.5 <= DR <= 8 dB/m with 0.6 and 0.66 m bays (0.2–0.9 % found). Below that the grid's floor
+/// 0.5 <= DR <= 8 dB/m with 0.6 and 0.66 m bays (0.1–0.9 % found). Below that the grid's floor
 /// takes over: a flat field returns EN 15461 Formula 2's 4.343 / (x_max + half the last
 /// spacing) exactly.
 #[test]
@@ -148,7 +148,7 @@ fn band_values_are_converged_in_frequency_resolution() {
 /// which `floquet_decay_rates` reports. Field: the least-attenuated wave's accelerance a_i at
 /// the force and its rate DR_i from the infinite periodic track at the 32 frequencies of each
 /// band 1.6–5 kHz, sampled at the 29 positions; tolerance: the grid's quadrature error for
-/// 0.5–8 dB/m (< 1 %, test above; measured 0.6–0.8 %). In the 2.5 kHz band, where |a_i|^2
+/// 0.5–8 dB/m (< 1 %, test above; measured 0.6–0.7 %). In the 2.5 kHz band, where |a_i|^2
 /// varies by a factor 25 around the stop band's lower edge at 2.47 kHz, the unweighted harmonic
 /// mean is 11 % lower (checked > 5 %): the weighting is the matching average.
 #[test]

@@ -80,7 +80,7 @@ fn complex_modes_are_orthogonal() {
 /// at three rail points. The dropped modes (above the cutoff f_c) are represented by their
 /// static flexibility only; the error of that is their missing dynamic part, of relative order
 /// (f/f_c)^2. Asserted: error < 0.3 (f/f_c)^2 + 1e-4, for f_c = 10 kHz (default; measured
-/// 1e-4 at 1 kHz, 1.7e-3 at 1.6 kHz, 6 % at 5 kHz) and f_c = 20 kHz (four times smaller
+/// 7e-4 at 1 kHz, 1.5e-3 at 1.6 kHz, 3.5 % at 5 kHz) and f_c = 20 kHz (four times smaller
 /// bound), which shows the convergence in the cutoff.
 #[test]
 fn modal_receptance_matches_direct() {

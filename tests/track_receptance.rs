@@ -73,7 +73,7 @@ fn static_stiffness_vs_beam_on_elastic_foundation() {
 
 /// Below the pad resonance the rail deflection spreads over 1/beta ~ 0.75 m > L, so the
 /// discrete supports act like the smeared continuous two-layer support: 50–130 Hz, both
-/// locations within 5 % of the closed-form Timoshenko receptance (measured <= 3.8 %), and the
+/// locations within 5 % of the closed-form Timoshenko receptance (measured <= 4.2 %), and the
 /// track-on-ballast resonance (~72 Hz) at the same frequency within 1 % (0.5 Hz grid).
 #[test]
 fn low_frequency_receptance_vs_continuous_support() {
@@ -118,9 +118,9 @@ fn sleeper_antiresonance() {
 
 /// Pinned–pinned resonance at mid-span. With point supports (pad width 0) the peak of the
 /// mid-span receptance lies at the Timoshenko pinned–pinned frequency of a 0.66 m span
-/// (847.7 Hz; Euler–Bernoulli would give 1041 Hz) within 1 % (measured 846 Hz on a 1 Hz grid:
+/// (847.7 Hz; Euler–Bernoulli would give 1041 Hz) within 1 % (measured 844 Hz on a 1 Hz grid:
 /// the pads are stiff but not rigid). Spreading the pad over 0.15 m shortens the free span and
-/// raises the peak by a few per cent (measured +1.8 %, 861 Hz); asserted between +0.5 % and +5 %.
+/// raises the peak by a few per cent (measured +1.8 %, 859 Hz); asserted between +0.5 % and +5 %.
 #[test]
 fn pinned_pinned_resonance() {
     let mut s = Scenario::default();
