@@ -1224,6 +1224,86 @@ fn side_impedance(
 mod tests {
     use super::*;
 
+    /// The pattern of `entries` (row, column) on an n x n matrix, CSC with sorted rows, and
+    /// complex values: diagonal n + 2 + 0.5 i (diagonally dominant: the solves are well
+    /// conditioned), off-diagonal entries of modulus < 1.
+    fn pattern_and_values(
+        n: usize,
+        entries: &[(usize, usize)],
+    ) -> (SymbolicSparseColMat<usize>, Vec<c64>, Mat<c64>) {
+        let mut cols: Vec<Vec<usize>> = vec![Vec::new(); n];
+        for &(i, j) in entries {
+            cols[j].push(i);
+        }
+        let (mut col_ptr, mut row_idx, mut vals) = (vec![0], Vec::new(), Vec::new());
+        let mut dense = Mat::<c64>::zeros(n, n);
+        for (j, rows) in cols.iter_mut().enumerate() {
+            rows.sort_unstable();
+            rows.dedup();
+            for &i in rows.iter() {
+                let v = if i == j {
+                    c64::new(n as f64 + 2.0, 0.5)
+                } else {
+                    c64::new(0.3 + 0.01 * ((i * 7 + j * 3) % 11) as f64, -0.2)
+                };
+                row_idx.push(i);
+                vals.push(v);
+                dense[(i, j)] = v;
+            }
+            col_ptr.push(row_idx.len());
+        }
+        (
+            SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx),
+            vals,
+            dense,
+        )
+    }
+
+    /// The largest modulus of the entries of `m`.
+    fn max_modulus(m: &Mat<c64>) -> f64 {
+        (0..m.ncols())
+            .flat_map(|c| m.col_as_slice(c).iter().map(|z| z.norm()))
+            .fold(0.0_f64, f64::max)
+    }
+
+    /// max |A x - b| / (max |A| max |x|) of the solution `x` of A x = b.
+    fn relative_residual(a: &Mat<c64>, x: &Mat<c64>, b: &Mat<c64>) -> f64 {
+        max_modulus(&(a * x - b)) / (max_modulus(a) * max_modulus(x))
+    }
+
+    #[test]
+    fn factorisation_takes_the_band_or_the_sparse_lu_by_the_pattern_and_both_solve() {
+        // A tridiagonal pattern has a band; an arrow pattern (first row and column full)
+        // would store n^2 entries for 3n nonzeros, past MAX_BAND_FILL_RATIO for n = 200, so
+        // it goes to the sparse LU. Both solve A x = b to a backward error of a few n eps
+        // (bound n 1e-15), and on the tridiagonal pattern the two routes agree within the
+        // same bound (the matrix is diagonally dominant: condition number ~1).
+        let n: usize = 200;
+        let tridiagonal: Vec<(usize, usize)> = (0..n)
+            .flat_map(|i| [(i, i), (i, i.saturating_sub(1)), (i.saturating_sub(1), i)])
+            .collect();
+        let mut arrow = tridiagonal.clone();
+        arrow.extend((1..n).flat_map(|i| [(0, i), (i, 0)]));
+        let b = Mat::<c64>::from_fn(n, 3, |i, c| c64::new(1.0 + (i % 5) as f64, c as f64 - 1.0));
+        let bound = n as f64 * 1e-15;
+        for (entries, banded) in [(&tridiagonal, true), (&arrow, false)] {
+            let (pattern, vals, dense) = pattern_and_values(n, entries);
+            let f = Factorisation::new(pattern.as_ref(), "test matrix").unwrap();
+            assert_eq!(matches!(f, Factorisation::Band(_)), banded);
+            let mut x = b.clone();
+            f.solve(pattern.as_ref(), &vals, &mut x).unwrap();
+            let r = relative_residual(&dense, &x, &b);
+            assert!(r < bound, "banded {banded}: residual {r:e}");
+            if banded {
+                let sparse = Factorisation::sparse(pattern.as_ref(), "test matrix").unwrap();
+                let mut y = b.clone();
+                sparse.solve(pattern.as_ref(), &vals, &mut y).unwrap();
+                let d = max_modulus(&(&x - &y)) / max_modulus(&x);
+                assert!(d < bound, "band vs sparse LU: {d:e}");
+            }
+        }
+    }
+
     #[test]
     fn lagrange_weights_reproduce_cubics_and_cover_the_path() {
         // Local cubic Lagrange interpolation is exact for polynomials of degree <= 3 (and so a
